@@ -1,0 +1,250 @@
+"""Ridge and valley lines: zero crossings of the extremalities traced across triangles.
+
+Extremality (Zhou et al. 2011, eq. 1): e_max = <grad k1, d1>, e_min = <grad k2, d2>. Principal
+directions have no sign, so inside every triangle the directions of its corners are flipped to
+agree with the first corner before e is linearly interpolated; a triangle whose three pairwise
+orientations cannot be made consistent (a direction-field singularity, i.e. an umbilic) carries
+no line. A crossing on edge (a, b) sits at ``t = e_a / (e_a - e_b)``, ``p = (1 - t) V[a] + t V[b]``.
+
+Each triangle with two crossings holds one segment. Its type comes from the gradient of the
+interpolated e along the mean direction (Cazals & Pouget 2005): e decreasing => the curvature is
+a maximum. For the max family that is an elliptic "ridge"; for the min family, e increasing
+(a minimum of k2) is the elliptic "valley". Segments join across shared edges into polylines
+when they share the family and type. Salient lines (Zhou et al. eq. 2-3) additionally need
+|k1| > |k2| (ridge) or |k2| > |k1| (valley).
+
+Measures per line: length, strength = int |k| ds (scale-free), sharpness =
+int |d^2 k / ds^2| ds * (half the largest bounding-box side)^2 (CGAL Ridges_3's normalisation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
+
+from .curvature import CurvatureField, curvature_field, smooth_extremality
+from .mesh import TriMesh, prepare_mesh
+
+__all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
+
+#: line kinds; the index is the ``crest_kind`` attribute value
+KINDS = ("ridge", "valley", "max_hyperbolic", "min_hyperbolic")
+
+
+@dataclass
+class FeatureLine:
+    """One traced line: ``points[i] = (1 - t[i]) V[edges[i, 0]] + t[i] V[edges[i, 1]]``."""
+
+    kind: str
+    points: np.ndarray
+    edges: np.ndarray
+    t: np.ndarray
+    closed: bool
+    strength: float
+    sharpness: float
+    length: float
+    salient: bool = True
+
+    @property
+    def kind_index(self) -> int:
+        return KINDS.index(self.kind)
+
+
+@dataclass
+class FeatureLines:
+    """Result of :func:`extract_feature_lines`."""
+
+    lines: list[FeatureLine]
+    h: float
+    curvature: CurvatureField | None = None
+    warnings: list[str] = field(default_factory=list)
+    timings: dict[str, float] = field(default_factory=dict)
+    n_rejected: int = 0
+
+    def count(self, kind: str) -> int:
+        return sum(1 for ln in self.lines if ln.kind == kind)
+
+
+def _family_segments(mesh: TriMesh, d: np.ndarray, e: np.ndarray):
+    """Per-triangle segments of the zero set of one extremality field.
+
+    Returns (faces, edge ids (s, 2), t along E (s, 2), decreasing (s,) bool).
+    """
+    F = mesh.F
+    dF = np.take(np.nan_to_num(d), F, axis=0)  # (m, 3, 3)
+    eF = np.take(e, F, axis=0)  # (m, 3)
+    s = np.sign(np.einsum("mij,mj->mi", dF, dF[:, 0]))
+    s[s == 0] = 1.0
+    s12 = np.sign(np.einsum("mj,mj->m", dF[:, 1], dF[:, 2]))
+    regular = (s12 == s[:, 1] * s[:, 2]) & np.all(np.isfinite(eF), axis=1)
+    ep = eF * s
+    pos = ep >= 0
+    cross = pos != np.roll(pos, -1, axis=1)  # local edge j: corner j -> j+1
+    two = regular & (cross.sum(1) == 2)
+    f = np.nonzero(two)[0]
+    cj = cross[f]
+    # local edges of the two crossings, in increasing order
+    jj = np.argsort(~cj, axis=1, kind="stable")[:, :2]
+    ea = np.take_along_axis(ep[f], jj, axis=1)
+    eb = np.take_along_axis(ep[f], (jj + 1) % 3, axis=1)
+    tl = ea / (ea - eb)
+    va = np.take_along_axis(F[f], jj, axis=1)
+    eid = np.take_along_axis(mesh.face_edges[f], jj, axis=1)
+    t = np.where(mesh.E[eid, 0] == va, tl, 1.0 - tl)
+    # type: gradient of the interpolated e along the mean oriented direction
+    P = np.take(mesh.V, F[f], axis=0)
+    nrm = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    area2 = np.einsum("ij,ij->i", nrm, nrm)
+    grad = np.zeros((len(f), 3))
+    for i in range(3):  # sum over the three corners: grad phi_i = n x (p_{i+2} - p_{i+1}) / |n|^2
+        grad += ep[f, i, None] * np.cross(nrm, P[:, (i + 2) % 3] - P[:, (i + 1) % 3])
+    grad /= area2[:, None]
+    dbar = np.einsum("mij,mi->mj", dF[f], s[f])
+    decreasing = np.einsum("ij,ij->i", grad, dbar) < 0
+    return f, eid, t, decreasing
+
+
+def trace_lines(
+    mesh: TriMesh,
+    fld: CurvatureField,
+    *,
+    mode: str = "salient",
+    min_strength: float = 0.0,
+    min_sharpness: float = 0.0,
+    min_length: float = 0.0,
+) -> tuple[list[FeatureLine], int]:
+    """Trace and filter the lines of a curvature field (see the module docstring).
+
+    ``mode``: "salient" (default: salient ridges and valleys), "ridges", "valleys" (salient
+    only), "both" (elliptic ridges and valleys, salient or not) or "all" (every extremality
+    line, hyperbolic ones too). ``min_length`` is in units of h; strength and sharpness are
+    scale-free. Returns the lines and the number of lines the filters rejected.
+    """
+    if mode not in ("salient", "ridges", "valleys", "both", "all"):
+        raise ValueError(f"unknown mode {mode!r}")
+    V, E = mesh.V, mesh.E
+    half_box = 0.5 * mesh.bbox_size
+    seg_f, seg_e, seg_t, seg_c = [], [], [], []
+    for fam, (d, e) in enumerate(((fld.d1, fld.e1), (fld.d2, fld.e2))):
+        if mode == "ridges" and fam == 1 or mode == "valleys" and fam == 0:
+            continue
+        f, eid, t, dec = _family_segments(mesh, d, e)
+        elliptic = dec if fam == 0 else ~dec
+        k_own = fld.k1 if fam == 0 else fld.k2
+        k_oth = fld.k2 if fam == 0 else fld.k1
+        if mode != "all":
+            keep = elliptic
+            if mode != "both":
+                a, b = E[eid, 0], E[eid, 1]
+                ko = ((1 - t) * k_own[a] + t * k_own[b]).mean(1)
+                kt = ((1 - t) * k_oth[a] + t * k_oth[b]).mean(1)
+                keep &= np.abs(ko) > np.abs(kt)
+            f, eid, t, elliptic = f[keep], eid[keep], t[keep], elliptic[keep]
+        cls = np.where(elliptic, fam, 2 + fam)  # index into KINDS
+        seg_f.append(f)
+        seg_e.append(eid)
+        seg_t.append(t)
+        seg_c.append(cls)
+    if not seg_f or sum(len(x) for x in seg_f) == 0:
+        return [], 0
+    eid = np.concatenate(seg_e)
+    t = np.concatenate(seg_t)
+    cls = np.concatenate(seg_c)
+    # graph: nodes are (edge, class) crossings, segments join them
+    node_key = eid * 4 + cls[:, None]
+    keys, node = np.unique(node_key.ravel(), return_inverse=True)
+    node = node.reshape(-1, 2)
+    nn = len(keys)
+    node_edge = keys // 4
+    node_cls = keys % 4
+    node_t = np.zeros(nn)
+    node_t[node.ravel()] = t.ravel()
+    a, b = E[node_edge, 0], E[node_edge, 1]
+    node_p = (1 - node_t)[:, None] * V[a] + node_t[:, None] * V[b]
+    kfam = np.where((node_cls % 2 == 0)[:, None], np.stack([fld.k1[a], fld.k1[b]], 1),
+                    np.stack([fld.k2[a], fld.k2[b]], 1))
+    pfam = np.where((node_cls % 2 == 0)[:, None], np.stack([fld.P1[a], fld.P1[b]], 1),
+                    np.stack([fld.P2[a], fld.P2[b]], 1))
+    node_k = (1 - node_t) * kfam[:, 0] + node_t * kfam[:, 1]
+    node_P = (1 - node_t) * pfam[:, 0] + node_t * pfam[:, 1]
+    G = sp.coo_matrix((np.ones(len(node)), (node[:, 0], node[:, 1])), shape=(nn, nn))
+    G = (G + G.T).tocsr()
+    ncomp, comp = csgraph.connected_components(G, directed=False)
+    # per-line measures from segments, vectorised
+    seg_len = np.linalg.norm(node_p[node[:, 0]] - node_p[node[:, 1]], axis=1)
+    seg_comp = comp[node[:, 0]]
+    length = np.bincount(seg_comp, seg_len, ncomp)
+    strength = np.bincount(seg_comp, seg_len * 0.5 * (np.abs(node_k[node[:, 0]]) + np.abs(node_k[node[:, 1]])),
+                           ncomp)
+    sharp = np.bincount(seg_comp, seg_len * 0.5 * (np.abs(node_P[node[:, 0]]) + np.abs(node_P[node[:, 1]])),
+                        ncomp) * half_box**2
+    nseg = np.bincount(seg_comp, minlength=ncomp)
+    nnode = np.bincount(comp, minlength=ncomp)
+    keep = (length >= min_length * mesh.h) & (strength >= min_strength) & (sharp >= min_sharpness)
+    keep &= nseg > 0
+    deg = np.diff(G.indptr)
+    lines: list[FeatureLine] = []
+    # the loop is over the lines that passed the filters, not over mesh elements
+    start_of = np.full(ncomp, -1)
+    ends = np.nonzero(deg == 1)[0]
+    start_of[comp[ends]] = ends
+    anyn = np.full(ncomp, -1)
+    anyn[comp[::-1]] = np.arange(nn)[::-1]
+    for c in np.nonzero(keep)[0]:
+        closed = bool(nseg[c] == nnode[c])
+        s0 = anyn[c] if closed or start_of[c] < 0 else start_of[c]
+        order = csgraph.depth_first_order(G, s0, directed=False, return_predecessors=False)
+        kind = KINDS[int(node_cls[s0])]
+        lines.append(FeatureLine(
+            kind=kind, points=node_p[order], edges=E[node_edge[order]], t=node_t[order],
+            closed=closed, strength=float(strength[c]), sharpness=float(sharp[c]),
+            length=float(length[c] + (np.linalg.norm(node_p[order[0]] - node_p[order[-1]]) if closed else 0)),
+        ))
+    return lines, int(np.sum(~keep & (nseg > 0)))
+
+
+def extract_feature_lines(
+    vertices,
+    faces,
+    *,
+    mode: str = "salient",
+    neighbours: int = 40,
+    smoothing: int = 0,
+    min_strength: float = 1.0,
+    min_sharpness: float = 5.0,
+    min_length: float = 4.0,
+    keep_field: bool = False,
+) -> FeatureLines:
+    """Ridges and valleys of a mesh as polylines bound to its edges.
+
+    Parameters
+    ----------
+    vertices : (n, 3) float; faces : (m, 3|4) int or a list of polygons.
+    mode : "salient" | "ridges" | "valleys" | "both" | "all" (see :func:`trace_lines`).
+    neighbours : K of the jet fits; raise it (60-100) on noisy meshes.
+    smoothing : Laplacian passes on the extremalities (noise setting, Zhou et al. §2.1).
+    min_strength, min_sharpness : scale-free thresholds (see the module docstring).
+    min_length : minimum line length in units of the mean edge length h.
+
+    Returns
+    -------
+    FeatureLines whose ``.lines`` reference ``vertices`` by index.
+    """
+    import time
+
+    t0 = time.perf_counter()
+    mesh = prepare_mesh(vertices, faces)
+    t1 = time.perf_counter()
+    fld = curvature_field(mesh, neighbours=neighbours)
+    fld = smooth_extremality(mesh, fld, smoothing)
+    t2 = time.perf_counter()
+    lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
+                                  min_sharpness=min_sharpness, min_length=min_length)
+    t3 = time.perf_counter()
+    return FeatureLines(
+        lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),
+        timings={"prepare": t1 - t0, "curvature": t2 - t1, "trace": t3 - t2}, n_rejected=rejected,
+    )

@@ -1,0 +1,127 @@
+"""Analytic test surfaces, irregularly sampled (no latitude/longitude grids).
+
+Used by the demo, the tests and the benchmarks; each returns ``(V, F)`` with outward,
+consistently oriented triangles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial import ConvexHull, Delaunay
+
+__all__ = [
+    "fibonacci_sphere",
+    "ellipsoid",
+    "torus",
+    "gaussian_bump",
+    "random_rotation",
+    "ellipsoid_umbilics",
+]
+
+
+def fibonacci_sphere(n: int, *, jitter: float = 0.3, seed: int = 0) -> np.ndarray:
+    """(n, 3) nearly uniform points on the unit sphere (Fibonacci spiral, jittered)."""
+    rng = np.random.default_rng(seed)
+    i = np.arange(n) + 0.5 + jitter * (rng.random(n) - 0.5)
+    z = 1 - 2 * np.clip(i, 0.01, n - 0.01) / n
+    phi = np.pi * (1 + 5**0.5) * np.arange(n) + jitter * (rng.random(n) - 0.5) * 2.4 / np.sqrt(n)
+    r = np.sqrt(1 - z * z)
+    return np.stack([r * np.cos(phi), r * np.sin(phi), z], axis=1)
+
+
+def _hull_faces(P: np.ndarray) -> np.ndarray:
+    """Outward triangles of the convex hull of points on a star-shaped convex surface."""
+    F = ConvexHull(P).simplices.astype(np.int64)
+    c = np.cross(P[F[:, 1]] - P[F[:, 0]], P[F[:, 2]] - P[F[:, 0]])
+    flip = np.einsum("ij,ij->i", c, P[F].mean(1)) < 0
+    F[flip] = F[flip][:, ::-1]
+    return F
+
+
+def ellipsoid(n: int, a: float = 1.0, b: float = 0.7, c: float = 0.5, *, seed: int = 0):
+    """Triaxial ellipsoid x^2/a^2 + y^2/b^2 + z^2/c^2 = 1 with about n vertices.
+
+    A jittered Fibonacci lattice on the unit sphere mapped by diag(a, b, c) (density varies
+    smoothly by about 2x, which keeps the sampling irregular); triangulated by its convex hull.
+    """
+    S = fibonacci_sphere(n, seed=seed)
+    V = S * [a, b, c]
+    return V, _hull_faces(V)
+
+
+def ellipsoid_umbilics(a: float = 1.0, b: float = 0.7, c: float = 0.5) -> np.ndarray:
+    """The 4 umbilics (4, 3) of the triaxial ellipsoid a > b > c."""
+    x = a * np.sqrt((a * a - b * b) / (a * a - c * c))
+    z = c * np.sqrt((b * b - c * c) / (a * a - c * c))
+    return np.array([[sx * x, 0.0, sz * z] for sx in (1, -1) for sz in (1, -1)])
+
+
+def _periodic_delaunay(uv: np.ndarray, period: np.ndarray) -> np.ndarray:
+    """Triangles of a doubly periodic point set in [0, period) (indices into uv)."""
+    n = len(uv)
+    offs = np.array([[i, j] for i in (-1, 0, 1) for j in (-1, 0, 1)], dtype=float) * period
+    P = (uv[None, :, :] + offs[:, None, :]).reshape(-1, 2)
+    T = Delaunay(P).simplices
+    cen = P[T].mean(1)
+    keep = np.all((cen >= 0) & (cen < period), axis=1)
+    F = T[keep] % n
+    return F.astype(np.int64)
+
+
+def torus(n: int, R: float = 1.0, r: float = 0.4, *, seed: int = 0):
+    """Torus of radii (R, r) with about n vertices, irregular (jittered) periodic Delaunay."""
+    rng = np.random.default_rng(seed)
+    ratio = R / r
+    nv = max(4, int(round(np.sqrt(n / ratio))))
+    nu = max(4, int(round(n / nv)))
+    # jittered hexagonal-ish lattice in (theta, phi)
+    i, j = np.meshgrid(np.arange(nu), np.arange(nv), indexing="ij")
+    u = (i + 0.5 * (j % 2) + 0.35 * (rng.random(i.shape) - 0.5)) / nu
+    v = (j + 0.35 * (rng.random(j.shape) - 0.5)) / nv
+    uv = np.stack([u.ravel() % 1.0, v.ravel() % 1.0], axis=1)
+    # scale so that the metric is roughly isotropic in the Delaunay (R vs r)
+    period = np.array([ratio, 1.0])
+    F = _periodic_delaunay(uv * period, period)
+    th, ph = 2 * np.pi * uv[:, 0], 2 * np.pi * uv[:, 1]
+    V = np.stack([(R + r * np.cos(ph)) * np.cos(th), (R + r * np.cos(ph)) * np.sin(th), r * np.sin(ph)], 1)
+    c = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    tube = np.stack([R * np.cos(th), R * np.sin(th), 0 * th], 1)
+    outward = V[F].mean(1) - tube[F].mean(1)
+    flip = np.einsum("ij,ij->i", c, outward) < 0
+    F[flip] = F[flip][:, ::-1]
+    return V, F
+
+
+def gaussian_bump(n: int, height: float = 0.3, sigma: float = 0.25, radius: float = 1.0, *, seed: int = 0):
+    """z = height * exp(-r^2 / (2 sigma^2)) over a disc, about n vertices (sunflower, jittered)."""
+    rng = np.random.default_rng(seed)
+    k = np.arange(n) + 0.5
+    rr = radius * np.sqrt(k / n)
+    th = np.pi * (1 + 5**0.5) * np.arange(n)
+    jit = 0.25 * radius / np.sqrt(n) * (rng.random((n, 2)) - 0.5)
+    xy = np.stack([rr * np.cos(th), rr * np.sin(th)], 1)
+    xy[:-int(2 * np.sqrt(n))] += jit[:-int(2 * np.sqrt(n))]  # keep the rim round
+    F = Delaunay(xy).simplices.astype(np.int64)
+    # drop slivers on the convex-hull rim
+    P = xy[F]
+    c = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    F[c < 0] = F[c < 0][:, ::-1]
+    e = np.linalg.norm(P - np.roll(P, -1, axis=1), axis=2)
+    area = 0.5 * np.abs(c)
+    q = 4 * np.sqrt(3) * area / np.sum(e**2, axis=1)
+    F = F[q > 0.05]
+    z = height * np.exp(-(xy**2).sum(1) / (2 * sigma**2))
+    return np.column_stack([xy, z]), F
+
+
+def random_rotation(seed: int = 0) -> np.ndarray:
+    """A uniformly random (3, 3) rotation matrix."""
+    rng = np.random.default_rng(seed)
+    q = rng.normal(size=4)
+    q /= np.linalg.norm(q)
+    w, x, y, z = q
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
