@@ -177,10 +177,10 @@ def trace_lines(
     seg_len = np.linalg.norm(node_p[node[:, 0]] - node_p[node[:, 1]], axis=1)
     seg_comp = comp[node[:, 0]]
     length = np.bincount(seg_comp, seg_len, ncomp)
-    strength = np.bincount(seg_comp, seg_len * 0.5 * (np.abs(node_k[node[:, 0]]) + np.abs(node_k[node[:, 1]])),
-                           ncomp)
-    sharp = np.bincount(seg_comp, seg_len * 0.5 * (np.abs(node_P[node[:, 0]]) + np.abs(node_P[node[:, 1]])),
-                        ncomp) * half_box**2
+    k_seg = 0.5 * (np.abs(node_k[node[:, 0]]) + np.abs(node_k[node[:, 1]]))
+    p_seg = 0.5 * (np.abs(node_P[node[:, 0]]) + np.abs(node_P[node[:, 1]]))
+    strength = np.bincount(seg_comp, seg_len * k_seg, ncomp)
+    sharp = np.bincount(seg_comp, seg_len * p_seg, ncomp) * half_box**2
     nseg = np.bincount(seg_comp, minlength=ncomp)
     nnode = np.bincount(comp, minlength=ncomp)
     keep = (length >= min_length * mesh.h) & (strength >= min_strength) & (sharp >= min_sharpness)

@@ -1,0 +1,109 @@
+"""mesh.crestline_extract: ridges and valleys of the active mesh into its feature object."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import EnumProperty, FloatProperty, IntProperty
+
+import time
+
+from ..core import CrestlineError, extract_feature_lines
+from . import feature_object, mesh_io
+
+MODE_ITEMS = [
+    ("salient", "Salient", "Salient ridges and valleys (Zhou et al. 2011)"),
+    ("ridges", "Ridges", "Salient ridges only"),
+    ("valleys", "Valleys", "Salient valleys only"),
+    ("both", "Ridges and Valleys", "Elliptic ridges and valleys, salient or not"),
+    ("all", "All Extremality Lines", "Every extremality zero crossing, hyperbolic lines included"),
+]
+
+#: mesh size from which the progress cursor is shown
+PROGRESS_MIN_VERTICES = 50_000
+
+
+def extract_props(cls):
+    """The extraction options; shared by the operator and the sidebar settings."""
+    ann = dict(cls.__dict__.get("__annotations__", {}))
+    ann.update(
+        mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
+                          description="Which extremality lines to extract"),
+        neighbours=IntProperty(name="Neighbourhood", default=40, min=16, max=200,
+                               description="Vertices per local jet fit; raise it on noisy meshes"),
+        smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=50,
+                              description="Laplacian smoothing passes on the extremality (noisy meshes)"),
+        min_strength=FloatProperty(name="Min Strength", default=1.0, min=0.0, soft_max=50.0,
+                                   description="Minimum line strength, integral of |curvature| along it"),
+        min_sharpness=FloatProperty(name="Min Sharpness", default=5.0, min=0.0, soft_max=1000.0,
+                                    description="Minimum scale-free sharpness (CGAL's definition)"),
+        min_length=FloatProperty(name="Min Length", default=4.0, min=0.0, soft_max=100.0,
+                                 description="Minimum line length in mean edge lengths"),
+    )
+    cls.__annotations__ = ann
+    return cls
+
+
+OPTION_NAMES = ("mode", "neighbours", "smoothing", "min_strength", "min_sharpness", "min_length")
+
+
+@extract_props
+class MESH_OT_crestline_extract(bpy.types.Operator):
+    """Find the ridges and valleys of the active mesh and store them in a bound Curves object"""
+
+    bl_idname = "mesh.crestline_extract"
+    bl_label = "Extract Feature Lines"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def invoke(self, context, event):
+        settings = getattr(context.scene, "crestline", None)
+        if settings is not None:
+            for k in OPTION_NAMES:
+                if not self.properties.is_property_set(k):
+                    setattr(self, k, getattr(settings, k))
+        return self.execute(context)
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            obj = mesh_io.require_mesh(context.active_object)
+        except mesh_io.MeshInputError as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        me = obj.data
+        big = len(me.vertices) >= PROGRESS_MIN_VERTICES
+        wm = context.window_manager
+        if big:
+            wm.progress_begin(0, 3)
+        try:
+            V, F = mesh_io.read_triangles(me)
+            if big:
+                wm.progress_update(1)
+            res = extract_feature_lines(V, F, **{k: getattr(self, k) for k in OPTION_NAMES})
+            if big:
+                wm.progress_update(2)
+            ob = feature_object.write_feature_object(context, obj, res.lines, mesh_io.topology_key(me))
+        except CrestlineError as ex:
+            self.report({"ERROR"}, f"Crestline: {ex}")
+            return {"CANCELLED"}
+        finally:
+            if big:
+                wm.progress_end()
+        for w in res.warnings:
+            self.report({"WARNING"}, w)
+        mods = mesh_io.topology_modifiers(obj)
+        if mods:
+            self.report({"WARNING"}, "Lines are computed on the base mesh, before the modifiers "
+                        f"{', '.join(mods)}")
+        counts = ", ".join(f"{res.count(k)} {k}s" for k in ("ridge", "valley") if res.count(k))
+        extra = len(res.lines) - res.count("ridge") - res.count("valley")
+        if extra:
+            counts += f", {extra} hyperbolic"
+        self.report({"INFO"}, f"{ob.name}: {counts or 'no lines'} in {time.perf_counter() - t0:.2f} s")
+        return {"FINISHED"}
+
+
+classes = (MESH_OT_crestline_extract,)

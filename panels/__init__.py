@@ -1,0 +1,51 @@
+"""Sidebar (N panel) tab "Crestline"."""
+
+import bpy
+
+from ..operators.extract import OPTION_NAMES, extract_props
+
+
+@extract_props
+class CrestlineSettings(bpy.types.PropertyGroup):
+    """Scene-level defaults that the sidebar buttons pass to the operators."""
+
+
+class VIEW3D_PT_crestline_features(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Crestline"
+    bl_label = "Feature Lines"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        s = context.scene.crestline
+        for k in OPTION_NAMES:
+            layout.prop(s, k)
+        op = layout.operator("mesh.crestline_extract", icon="IPO_EASE_IN_OUT")
+        for k in OPTION_NAMES:
+            setattr(op, k, getattr(s, k))
+        obj = context.active_object
+        if obj is not None and obj.type == "MESH":
+            from ..operators.feature_object import find_feature_object
+
+            fo = find_feature_object(obj)
+            if fo is not None:
+                col = layout.column(align=True)
+                col.label(text=f"{fo.name}: {len(fo.data.curves)} lines", icon="OUTLINER_OB_CURVES")
+
+
+classes = (CrestlineSettings, VIEW3D_PT_crestline_features)
+
+
+def register() -> None:
+    for c in classes:
+        bpy.utils.register_class(c)
+    bpy.types.Scene.crestline = bpy.props.PointerProperty(type=CrestlineSettings)
+
+
+def unregister() -> None:
+    del bpy.types.Scene.crestline
+    for c in reversed(classes):
+        bpy.utils.unregister_class(c)
