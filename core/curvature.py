@@ -29,6 +29,7 @@ from itertools import product
 import numpy as np
 import scipy.sparse as sp
 
+from .errors import OptionError
 from .mesh import TriMesh, prepare_mesh
 from .neighbours import ring_neighbourhoods
 
@@ -40,7 +41,8 @@ _MA = np.array([m[0] for m in _MONO])
 _MB = np.array([m[1] for m in _MONO])
 _DEG = _MA + _MB
 _COL = {m: i for i, m in enumerate(_MONO)}
-PRELIM_DEGREE = 2
+PRELIM_DEGREE = 2  # the preliminary fit only sets the frame: a quadric is enough
+MIN_NEIGHBOURS, MAX_NEIGHBOURS = 24, 400
 
 
 @dataclass
@@ -100,7 +102,7 @@ def _fit_jets(
     x, y, z = L[..., 0], L[..., 1], L[..., 2]
     r2 = np.where(valid, x * x + y * y, 0.0)
     s = np.sqrt(np.max(r2, axis=1))
-    ok = (valid.sum(1) >= 2 * len(ma)) & (s > 0)
+    ok = (valid.sum(1) >= (3 * len(ma)) // 2) & (s > 0)
     s[~ok] = 1.0
     inv = 1.0 / s[:, None]
     x = x * inv
@@ -175,6 +177,9 @@ def _monge(c: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
 
 def curvature_field(mesh: TriMesh, *, neighbours: int = 40, chunk: int = 25000) -> CurvatureField:
     """Jet-fitted :class:`CurvatureField` of a prepared mesh (see the module docstring)."""
+    if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
+        raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
+                          f"and {MAX_NEIGHBOURS} vertices")
     V = mesh.V
     n = len(V)
     Nv = mesh.vertex_normals()

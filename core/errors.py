@@ -2,6 +2,7 @@
 
 __all__ = [
     "CrestlineError",
+    "OptionError",
     "MeshError",
     "NonManifoldError",
     "DegenerateFaceError",
@@ -12,6 +13,10 @@ __all__ = [
 
 class CrestlineError(Exception):
     """Base class: every error core raises on purpose derives from it."""
+
+
+class OptionError(CrestlineError, ValueError):
+    """An option is out of its valid range."""
 
 
 class MeshError(CrestlineError):

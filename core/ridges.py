@@ -26,10 +26,12 @@ import scipy.sparse as sp
 from scipy.sparse import csgraph
 
 from .curvature import CurvatureField, curvature_field, smooth_extremality
+from .errors import OptionError
 from .mesh import TriMesh, prepare_mesh
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 
+MODES = ("salient", "ridges", "valleys", "both", "all")
 #: line kinds; the index is the ``crest_kind`` attribute value
 KINDS = ("ridge", "valley", "max_hyperbolic", "min_hyperbolic")
 
@@ -107,6 +109,48 @@ def _family_segments(mesh: TriMesh, d: np.ndarray, e: np.ndarray):
     return f, eid, t, decreasing
 
 
+def _ordered_lines(G, comp, keep, nseg, nnode, node_p, node_e, node_t, node_cls, strength, sharp, length):
+    """Order the nodes of every kept component along its polyline with a single DFS.
+
+    Every node has degree <= 2. A virtual root is joined to one start node per kept line (an
+    end of an open line, any node of a closed one); a depth-first traversal from it then lists
+    each line contiguously and in order.
+    """
+    nn = G.shape[0]
+    deg = np.diff(G.indptr)
+    kept = np.nonzero(keep)[0]
+    if len(kept) == 0:
+        return []
+    start = np.full(len(nseg), -1)
+    ends = np.nonzero(deg == 1)[0]
+    start[comp[ends[::-1]]] = ends[::-1]
+    anyn = np.full_like(start, -1)
+    anyn[comp[::-1]] = np.arange(nn)[::-1]
+    closed = nseg == nnode
+    start = np.where(closed | (start < 0), anyn, start)
+    s = start[kept]
+    root = nn
+    Gc = sp.coo_matrix(G)
+    nodes_kept = keep[comp]
+    m = nodes_kept[Gc.row] & nodes_kept[Gc.col]
+    rows = np.concatenate([Gc.row[m], np.full(len(s), root), s])
+    cols = np.concatenate([Gc.col[m], s, np.full(len(s), root)])
+    Gk = sp.csr_matrix((np.ones(len(rows)), (rows, cols)), shape=(nn + 1, nn + 1))
+    order = csgraph.depth_first_order(Gk, root, directed=False, return_predecessors=False)[1:]
+    cut = np.nonzero(np.diff(comp[order]))[0] + 1
+    lines = []
+    for seg in np.split(order, cut):  # one iteration per kept line
+        c = comp[seg[0]]
+        P = node_p[seg]
+        cl = bool(closed[c])
+        L = float(length[c])
+        lines.append(FeatureLine(
+            kind=KINDS[int(node_cls[seg[0]])], points=P, edges=node_e[seg], t=node_t[seg], closed=cl,
+            strength=float(strength[c]), sharpness=float(sharp[c]), length=L,
+        ))
+    return lines
+
+
 def trace_lines(
     mesh: TriMesh,
     fld: CurvatureField,
@@ -115,16 +159,20 @@ def trace_lines(
     min_strength: float = 0.0,
     min_sharpness: float = 0.0,
     min_length: float = 0.0,
+    min_mean_sharpness: float = 0.0,
 ) -> tuple[list[FeatureLine], int]:
     """Trace and filter the lines of a curvature field (see the module docstring).
 
     ``mode``: "salient" (default: salient ridges and valleys), "ridges", "valleys" (salient
     only), "both" (elliptic ridges and valleys, salient or not) or "all" (every extremality
     line, hyperbolic ones too). ``min_length`` is in units of h; strength and sharpness are
-    scale-free. Returns the lines and the number of lines the filters rejected.
+    scale-free, and so is the mean sharpness ``sharpness * half_box / length`` (the average of
+    |d^2 k / ds^2| * half_box^3), which tells a crisp extremum from the noise zero crossings of a
+    surface with (near) constant curvature along its lines, such as a torus. Returns the lines
+    and the number of lines the filters rejected.
     """
-    if mode not in ("salient", "ridges", "valleys", "both", "all"):
-        raise ValueError(f"unknown mode {mode!r}")
+    if mode not in MODES:
+        raise OptionError(f"unknown mode {mode!r}; choose one of {', '.join(MODES)}")
     V, E = mesh.V, mesh.E
     half_box = 0.5 * mesh.bbox_size
     seg_f, seg_e, seg_t, seg_c = [], [], [], []
@@ -183,26 +231,12 @@ def trace_lines(
     sharp = np.bincount(seg_comp, seg_len * p_seg, ncomp) * half_box**2
     nseg = np.bincount(seg_comp, minlength=ncomp)
     nnode = np.bincount(comp, minlength=ncomp)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean_sharp = np.where(length > 0, sharp * half_box / length, 0.0)
     keep = (length >= min_length * mesh.h) & (strength >= min_strength) & (sharp >= min_sharpness)
-    keep &= nseg > 0
-    deg = np.diff(G.indptr)
-    lines: list[FeatureLine] = []
-    # the loop is over the lines that passed the filters, not over mesh elements
-    start_of = np.full(ncomp, -1)
-    ends = np.nonzero(deg == 1)[0]
-    start_of[comp[ends]] = ends
-    anyn = np.full(ncomp, -1)
-    anyn[comp[::-1]] = np.arange(nn)[::-1]
-    for c in np.nonzero(keep)[0]:
-        closed = bool(nseg[c] == nnode[c])
-        s0 = anyn[c] if closed or start_of[c] < 0 else start_of[c]
-        order = csgraph.depth_first_order(G, s0, directed=False, return_predecessors=False)
-        kind = KINDS[int(node_cls[s0])]
-        lines.append(FeatureLine(
-            kind=kind, points=node_p[order], edges=E[node_edge[order]], t=node_t[order],
-            closed=closed, strength=float(strength[c]), sharpness=float(sharp[c]),
-            length=float(length[c] + (np.linalg.norm(node_p[order[0]] - node_p[order[-1]]) if closed else 0)),
-        ))
+    keep &= (mean_sharp >= min_mean_sharpness) & (nseg > 0)
+    lines = _ordered_lines(G, comp, keep, nseg, nnode, node_p, E[node_edge], node_t,
+                           node_cls, strength, sharp, length)
     return lines, int(np.sum(~keep & (nseg > 0)))
 
 
@@ -216,6 +250,7 @@ def extract_feature_lines(
     min_strength: float = 1.0,
     min_sharpness: float = 5.0,
     min_length: float = 4.0,
+    min_mean_sharpness: float = 30.0,
     keep_field: bool = False,
 ) -> FeatureLines:
     """Ridges and valleys of a mesh as polylines bound to its edges.
@@ -228,6 +263,7 @@ def extract_feature_lines(
     smoothing : Laplacian passes on the extremalities (noise setting, Zhou et al. §2.1).
     min_strength, min_sharpness : scale-free thresholds (see the module docstring).
     min_length : minimum line length in units of the mean edge length h.
+    min_mean_sharpness : minimum mean sharpness (see :func:`trace_lines`).
 
     Returns
     -------
@@ -242,7 +278,8 @@ def extract_feature_lines(
     fld = smooth_extremality(mesh, fld, smoothing)
     t2 = time.perf_counter()
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
-                                  min_sharpness=min_sharpness, min_length=min_length)
+                                  min_sharpness=min_sharpness, min_length=min_length,
+                                  min_mean_sharpness=min_mean_sharpness)
     t3 = time.perf_counter()
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),

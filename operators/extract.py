@@ -28,9 +28,9 @@ def extract_props(cls):
     ann.update(
         mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
                           description="Which extremality lines to extract"),
-        neighbours=IntProperty(name="Neighbourhood", default=40, min=16, max=200,
+        neighbours=IntProperty(name="Neighbourhood", default=40, min=24, max=400, soft_max=150,
                                description="Vertices per local jet fit; raise it on noisy meshes"),
-        smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=50,
+        smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=100,
                               description="Laplacian smoothing passes on the extremality (noisy meshes)"),
         min_strength=FloatProperty(name="Min Strength", default=1.0, min=0.0, soft_max=50.0,
                                    description="Minimum line strength, integral of |curvature| along it"),
@@ -38,12 +38,17 @@ def extract_props(cls):
                                     description="Minimum scale-free sharpness (CGAL's definition)"),
         min_length=FloatProperty(name="Min Length", default=4.0, min=0.0, soft_max=100.0,
                                  description="Minimum line length in mean edge lengths"),
+        min_mean_sharpness=FloatProperty(
+            name="Min Mean Sharpness", default=30.0, min=0.0, soft_max=500.0,
+            description="Minimum sharpness per scale-free length: rejects the noise crossings of "
+                        "surfaces with constant curvature along their lines (torus, cylinder)"),
     )
     cls.__annotations__ = ann
     return cls
 
 
-OPTION_NAMES = ("mode", "neighbours", "smoothing", "min_strength", "min_sharpness", "min_length")
+OPTION_NAMES = ("mode", "neighbours", "smoothing", "min_strength", "min_sharpness", "min_length",
+                "min_mean_sharpness")
 
 
 @extract_props
@@ -98,10 +103,9 @@ class MESH_OT_crestline_extract(bpy.types.Operator):
         if mods:
             self.report({"WARNING"}, "Lines are computed on the base mesh, before the modifiers "
                         f"{', '.join(mods)}")
-        counts = ", ".join(f"{res.count(k)} {k}s" for k in ("ridge", "valley") if res.count(k))
-        extra = len(res.lines) - res.count("ridge") - res.count("valley")
-        if extra:
-            counts += f", {extra} hyperbolic"
+        n = {k: res.count(k) for k in ("ridge", "valley")}
+        n["hyperbolic line"] = len(res.lines) - n["ridge"] - n["valley"]
+        counts = ", ".join(f"{c} {k}{'s' if c != 1 else ''}" for k, c in n.items() if c)
         self.report({"INFO"}, f"{ob.name}: {counts or 'no lines'} in {time.perf_counter() - t0:.2f} s")
         return {"FINISHED"}
 

@@ -1,0 +1,69 @@
+import numpy as np
+import pytest
+
+from core.errors import DegenerateFaceError, MeshError
+from core.mesh import prepare_mesh, triangulate_polygons
+
+SQUARE = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
+
+
+def test_triangulate_polygons_fans_a_quad_and_a_pentagon():
+    F, src = triangulate_polygons([0, 1, 2, 3, 4, 5, 6, 7, 8], [4, 5])
+    assert F.tolist() == [[0, 1, 2], [0, 2, 3], [4, 5, 6], [4, 6, 7], [4, 7, 8]]
+    assert src.tolist() == [0, 0, 1, 1, 1]
+
+
+def test_prepare_mesh_two_triangles_topology():
+    m = prepare_mesh(SQUARE, [[0, 1, 2], [0, 2, 3]])
+    assert m.E.tolist() == [[0, 1], [0, 2], [0, 3], [1, 2], [2, 3]]
+    diag = m.E.tolist().index([0, 2])
+    assert sorted(m.edge_faces[diag].tolist()) == [0, 1]
+    assert (m.edge_faces[:, 1] == -1).sum() == 4  # the four boundary edges
+    assert m.h == pytest.approx((4 + 2**0.5) / 5)
+
+
+def test_prepare_mesh_accepts_quads_and_polygon_lists():
+    a = prepare_mesh(SQUARE, np.array([[0, 1, 2, 3]]))
+    b = prepare_mesh(SQUARE, [[0, 1, 2, 3]])
+    assert a.F.tolist() == b.F.tolist() == [[0, 1, 2], [0, 2, 3]]
+
+
+def test_degenerate_faces_are_dropped_with_a_warning():
+    V = np.vstack([SQUARE, [[2, 0, 0]]])
+    m = prepare_mesh(V, [[0, 1, 2], [0, 2, 3], [1, 1, 2], [0, 1, 4]])  # repeated corner, collinear
+    assert len(m.F) == 2 and m.n_dropped_faces == 2
+    assert any("zero area" in w for w in m.warnings)
+
+
+def test_all_degenerate_raises():
+    with pytest.raises(DegenerateFaceError, match="zero area"):
+        prepare_mesh(SQUARE, [[0, 0, 1], [1, 1, 2]])
+
+
+def test_non_manifold_edges_are_reported_and_become_boundaries():
+    V = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, -1, 0], [0, 0, 1]], float)
+    m = prepare_mesh(V, [[0, 1, 2], [1, 0, 3], [0, 1, 4]])  # edge (0, 1) has three faces
+    assert m.n_nonmanifold_edges == 1
+    e01 = m.E.tolist().index([0, 1])
+    assert m.edge_faces[e01].tolist() == [-1, -1]
+    assert any("non-manifold" in w for w in m.warnings)
+
+
+def test_unreferenced_vertices_are_counted():
+    m = prepare_mesh(np.vstack([SQUARE, [[5, 5, 5]]]), [[0, 1, 2]])
+    assert m.n_unreferenced == 2 and m.bbox_size == pytest.approx(1.0)
+
+
+@pytest.mark.parametrize(
+    "V, F, msg",
+    [
+        (np.zeros((0, 3)), [[0, 1, 2]], "n > 0"),
+        (SQUARE, [[0, 1, 7]], "outside the 4 vertices"),
+        (SQUARE, [[0, -1, 2]], "outside"),
+        (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "non-finite"),
+        (SQUARE, np.zeros((0, 3), int), "no faces"),
+    ],
+)
+def test_bad_input_raises_mesh_error(V, F, msg):
+    with pytest.raises(MeshError, match=msg):
+        prepare_mesh(V, F)

@@ -1,0 +1,43 @@
+"""Public test meshes from ../shared/meshes (skipped only when that folder is absent)."""
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.spatial import cKDTree
+
+from core import extract_feature_lines
+from core.mesh import face_normals_areas, prepare_mesh
+from core.meshfile import read_mesh
+
+MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
+FILES = sorted(p for p in MESHES.glob("*") if p.suffix in (".off", ".obj")) if MESHES.is_dir() else []
+needs_shared = pytest.mark.skipif(not FILES, reason="../shared/meshes is not present")
+
+
+@needs_shared
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_real_mesh_extracts_without_error(path):
+    V, faces = read_mesh(path)
+    res = extract_feature_lines(V, faces)
+    assert len(res.lines) > 0
+    for ln in res.lines:
+        Q = (1 - ln.t)[:, None] * V[ln.edges[:, 0]] + ln.t[:, None] * V[ln.edges[:, 1]]
+        assert np.allclose(Q, ln.points)
+
+
+@needs_shared
+def test_fandisk_sharp_creases_are_covered():
+    V, faces = read_mesh(MESHES / "libigl_fandisk.off")
+    m = prepare_mesh(V, faces)
+    Nf, _ = face_normals_areas(m.V, m.F)
+    inner = np.all(m.edge_faces >= 0, axis=1)
+    ef = m.edge_faces[inner]
+    angle = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", Nf[ef[:, 0]], Nf[ef[:, 1]]), -1, 1)))
+    crease = np.nonzero(inner)[0][angle > 40]
+    assert len(crease) > 300
+    mid = 0.5 * (m.V[m.E[crease, 0]] + m.V[m.E[crease, 1]])
+    res = extract_feature_lines(V, faces)
+    P = np.concatenate([ln.points for ln in res.lines])
+    covered = np.mean(cKDTree(P).query(mid)[0] <= m.h)
+    assert covered >= 0.9, covered

@@ -1,0 +1,162 @@
+"""Feature lines against analytic truth (issue: feature lines, acceptance list)."""
+
+import numpy as np
+import pytest
+from analytic import ABC, bump_valley_radius, ellipsoid_ridge_curves
+from scipy.spatial import cKDTree
+
+from core import extract_feature_lines, shapes
+from core.errors import OptionError
+from core.mesh import prepare_mesh
+
+NO_FILTER = dict(min_strength=0, min_sharpness=0, min_length=0, min_mean_sharpness=0)
+NOISE_SETTINGS = dict(neighbours=100, smoothing=30)  # documented in the README
+
+
+def rotated_ellipsoid(n, seed=3):
+    V, F = shapes.ellipsoid(n, *ABC)
+    R = shapes.random_rotation(seed)
+    return V, V @ R.T, F, R
+
+
+def line_checks(res, R):
+    """Per true curve: matched lines, distances of their points and the coverage."""
+    truth = ellipsoid_ridge_curves(*ABC)
+    out = {}
+    used = set()
+    for name, (kind, C, axis) in truth.items():
+        tree = cKDTree(C)
+        best = None
+        for i, ln in enumerate(res.lines):
+            if ln.kind != kind or i in used:
+                continue
+            P = ln.points @ R  # back to the ellipsoid's axes
+            d, _ = tree.query(P)
+            if best is None or d.mean() < best[1]:
+                best = (i, d.mean(), P)
+        assert best is not None, f"no {kind} line for the {name} curve"
+        i, _, P = best
+        used.add(i)
+        # the distance to the true curve along the surface: the offset from its plane
+        # (the curve is a plane section); chord-versus-surface sagitta is the mesh's, not the line's
+        plane = np.abs(P[:, axis]) / res.h
+        cover, _ = cKDTree(P).query(C)
+        out[name] = (plane.mean(), plane.max(), np.max(cover) / res.h)
+    return out
+
+
+@pytest.fixture(scope="module")
+def ellipsoid_100k():
+    V0, V, F, R = rotated_ellipsoid(100_000)
+    return extract_feature_lines(V, F, mode="all", **NO_FILTER), R
+
+
+def test_ellipsoid_all_mode_10k_finds_exactly_the_six_lines():
+    _, V, F, R = rotated_ellipsoid(10_000)
+    res = extract_feature_lines(V, F, mode="all", **NO_FILTER)
+    kinds = sorted(ln.kind for ln in res.lines)
+    assert kinds == sorted(["ridge", "valley"] + ["max_hyperbolic"] * 2 + ["min_hyperbolic"] * 2)
+    stats = line_checks(res, R)
+    for name, (mean, mx, cover) in stats.items():
+        assert mean <= 0.03 and mx <= 0.5 and cover <= 1.0, (name, mean, mx, cover)
+
+
+def test_ellipsoid_all_mode_100k_accuracy(ellipsoid_100k):
+    res, R = ellipsoid_100k
+    assert len(res.lines) == 6
+    closed = sorted(ln.closed for ln in res.lines)
+    assert closed == [False] * 4 + [True] * 2
+    for name, (mean, mx, cover) in line_checks(res, R).items():
+        assert mean <= 0.01, (name, mean)
+        assert mx <= 0.3, (name, mx)
+        assert cover <= 1.0, (name, cover)  # every true curve covered within 1 h
+
+
+def test_ellipsoid_salient_mode_is_the_one_ridge():
+    V0, V, F, R = rotated_ellipsoid(10_000)
+    res = extract_feature_lines(V, F)
+    assert [ln.kind for ln in res.lines] == ["ridge"]
+    ln = res.lines[0]
+    assert ln.closed
+    P = ln.points @ R
+    assert np.max(np.abs(P[:, 2])) < 0.1 * res.h
+    # every point is its own barycentric combination of its edge
+    Q = (1 - ln.t)[:, None] * V[ln.edges[:, 0]] + ln.t[:, None] * V[ln.edges[:, 1]]
+    assert np.allclose(Q, ln.points, atol=1e-12)
+    assert np.all(ln.edges[:, 0] < ln.edges[:, 1]) and np.all((ln.t >= 0) & (ln.t <= 1))
+    assert ln.length == pytest.approx(np.sum(np.linalg.norm(np.diff(P, axis=0, append=P[:1]), axis=1)))
+
+
+def test_flipped_orientation_turns_the_ridge_into_a_valley():
+    V0, V, F, R = rotated_ellipsoid(10_000)
+    a = extract_feature_lines(V, F).lines
+    b = extract_feature_lines(V, F[:, ::-1]).lines
+    assert [ln.kind for ln in b] == ["valley"]
+    d, _ = cKDTree(a[0].points).query(b[0].points)
+    assert d.max() < 1e-9
+    assert b[0].strength == pytest.approx(a[0].strength, rel=1e-9)
+
+
+def test_torus_is_degenerate_and_gives_no_line():
+    V, F = shapes.torus(10_000, 1.0, 0.4)
+    V = V @ shapes.random_rotation(2).T
+    assert extract_feature_lines(V, F).lines == []
+    assert extract_feature_lines(V, F, mode="both").lines == []
+
+
+def test_gaussian_bump_has_one_closed_valley_at_the_inflection_of_curvature():
+    V, F = shapes.gaussian_bump(20_000, 0.3, 0.25)
+    r_true = bump_valley_radius(0.3, 0.25)
+    assert r_true == pytest.approx(0.480, abs=1e-3)
+    res = extract_feature_lines(V, F)
+    assert [(ln.kind, ln.closed) for ln in res.lines] == [("valley", True)]
+    r = np.linalg.norm(res.lines[0].points[:, :2], axis=1)
+    assert np.abs(r - r_true).max() < 0.5 * res.h
+
+
+def test_noisy_ellipsoid_with_the_noise_settings():
+    V, F = shapes.ellipsoid(10_000, *ABC)
+    m = prepare_mesh(V, F)
+    rng = np.random.default_rng(11)
+    Vn = V + m.vertex_normals() * rng.normal(scale=0.1 * m.h, size=len(V))[:, None]
+    res = extract_feature_lines(Vn, F, **NOISE_SETTINGS)
+    truth = ellipsoid_ridge_curves(*ABC)["z0"][1]
+    P = np.concatenate([ln.points for ln in res.lines])
+    precision = np.mean(cKDTree(truth).query(P)[0] < 2 * m.h)
+    recall = np.mean(cKDTree(P).query(truth)[0] < 2 * m.h)
+    assert precision >= 0.9 and recall >= 0.9, (precision, recall)
+    # and the default settings are measurably worse on the same mesh
+    plain = extract_feature_lines(Vn, F)
+    Pp = np.concatenate([ln.points for ln in plain.lines])
+    assert np.mean(cKDTree(truth).query(Pp)[0] < 2 * m.h) < precision
+
+
+@pytest.mark.parametrize("s", [1e-3, 1e3])
+def test_scale_does_not_change_the_lines(s):
+    _, V, F, _ = rotated_ellipsoid(10_000)
+    a = extract_feature_lines(V, F, mode="all")
+    b = extract_feature_lines(V * s, F, mode="all")
+    assert len(a.lines) == len(b.lines) > 0
+    for la, lb in zip(a.lines, b.lines, strict=True):
+        assert la.kind == lb.kind and np.array_equal(la.edges, lb.edges)
+        assert np.allclose(la.t, lb.t, atol=1e-6)
+        assert lb.strength == pytest.approx(la.strength, rel=1e-6)
+        assert lb.sharpness == pytest.approx(la.sharpness, rel=1e-5)
+        assert lb.length == pytest.approx(la.length * s, rel=1e-9)
+
+
+def test_boundaries_components_and_non_manifold_edges_do_not_crash():
+    V1, F1 = shapes.gaussian_bump(3000)
+    V2, F2 = shapes.ellipsoid(3000)
+    V = np.vstack([V1, V2 + [3, 0, 0], [[0, 0, 2.0]]])
+    F = np.vstack([F1, F2 + len(V1), [[F1[0, 0], F1[0, 1], len(V) - 1]]])  # a fin: non-manifold edge
+    res = extract_feature_lines(V, F)
+    assert any("non-manifold" in w for w in res.warnings)
+    kinds = sorted(ln.kind for ln in res.lines)
+    assert kinds == ["ridge", "valley"]  # the bump's valley and the ellipsoid's ridge
+
+
+def test_unknown_mode_is_rejected():
+    V, F = shapes.ellipsoid(500)
+    with pytest.raises(OptionError, match="unknown mode 'ridgez'"):
+        extract_feature_lines(V, F, mode="ridgez")
