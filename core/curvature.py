@@ -88,6 +88,20 @@ def _monomials(degree: int) -> tuple[np.ndarray, np.ndarray]:
     return np.array([t[0] for t in m]), np.array([t[1] for t in m])
 
 
+def _spd_solve(G: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve the SPD systems G[i] x[i] = b[i] for a stack (n, c, c): batched Cholesky, then
+    forward and back substitution vectorised over the stack (c steps, not n)."""
+    L = np.linalg.cholesky(G)
+    c = G.shape[1]
+    y = np.empty_like(b)
+    for i in range(c):
+        y[:, i] = (b[:, i] - np.einsum("nj,nj->n", L[:, i, :i], y[:, :i])) / L[:, i, i]
+    x = np.empty_like(b)
+    for i in range(c - 1, -1, -1):
+        x[:, i] = (y[:, i] - np.einsum("nj,nj->n", L[:, i + 1:, i], x[:, i + 1:])) / L[:, i, i]
+    return x
+
+
 def _fit_jets(
     Q: np.ndarray, valid: np.ndarray, frames: np.ndarray, degree: int = 4
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -108,20 +122,31 @@ def _fit_jets(
     x = x * inv
     y = y * inv
     z = z * inv * valid
-    xp = [np.ones_like(x), x]
-    yp = [valid.astype(float), y * valid]
-    for _ in range(2, degree + 1):
-        xp.append(xp[-1] * x)
-        yp.append(yp[-1] * y)
-    M = np.stack([xp[a] * yp[b] for a, b in zip(ma, mb, strict=True)], axis=1)  # (n, c, K)
-    G = np.matmul(M, M.transpose(0, 2, 1))
-    rhs = np.matmul(M, z[..., None])
+    # normal equations from power moments: G_ij = sum_k x^(a_i + a_j) y^(b_i + b_j), so one
+    # (2d+1) x (2d+1) moment matrix per vertex replaces the (c x K) design matrix
     nc = len(ma)
+    x, y = np.ascontiguousarray(x), np.ascontiguousarray(y)
+    X = np.empty((2 * degree + 1,) + x.shape)  # power-major: every power is one contiguous block
+    Y = np.empty_like(X)
+    X[0] = valid
+    Y[0] = 1.0
+    for p in range(1, 2 * degree + 1):
+        np.multiply(X[p - 1], x, out=X[p])
+        np.multiply(Y[p - 1], y, out=Y[p])
+    X = X.transpose(1, 0, 2)
+    Y = Y.transpose(1, 0, 2)
+    mom = np.matmul(X, Y.transpose(0, 2, 1)).reshape(len(x), -1)
+    w = 2 * degree + 1
+    G = np.take(mom, ((ma[:, None] + ma[None, :]) * w + (mb[:, None] + mb[None, :])).ravel(), axis=1)
+    G = G.reshape(-1, nc, nc)
+    Yz = Y[:, : degree + 1] * z[:, None, :]
+    zm = np.matmul(X[:, : degree + 1], Yz.transpose(0, 2, 1)).reshape(len(x), -1)
+    rhs = np.take(zm, ma * (degree + 1) + mb, axis=1)
     G[~ok] = np.eye(nc)
     rhs[~ok] = 0.0
     tr = np.trace(G, axis1=1, axis2=2)
     G += (1e-12 * tr)[:, None, None] * np.eye(nc)
-    c = np.linalg.solve(G, rhs)[..., 0]
+    c = _spd_solve(G, rhs)
     c *= s[:, None] ** (1 - (ma + mb))[None, :]
     full = np.zeros((len(c), len(_MONO)))
     full[:, [_COL[(a, b)] for a, b in zip(ma, mb, strict=True)]] = c
@@ -175,7 +200,7 @@ def _monge(c: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
     return dict(k1=k1, k2=k2, d1=d1, d2=d2, e1=b0, e2=b3, P1=P1, P2=P2)
 
 
-def curvature_field(mesh: TriMesh, *, neighbours: int = 40, chunk: int = 25000) -> CurvatureField:
+def curvature_field(mesh: TriMesh, *, neighbours: int = 40, chunk: int = 4096) -> CurvatureField:
     """Jet-fitted :class:`CurvatureField` of a prepared mesh (see the module docstring)."""
     if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
         raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "

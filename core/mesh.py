@@ -173,8 +173,9 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
     # edges
     m = len(F)
     he = np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)  # (3m, 2), half-edge j of face f
-    key = np.sort(he, axis=1)
-    E, inv = np.unique(key, axis=0, return_inverse=True)
+    lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
+    ukey, inv = np.unique(lo * len(V) + hi, return_inverse=True)  # scalar keys: fast 1-D unique
+    E = np.stack([ukey // len(V), ukey % len(V)], axis=1)
     inv = inv.ravel()
     face_edges = inv.reshape(m, 3)
     counts = np.bincount(inv, minlength=len(E))

@@ -8,8 +8,37 @@ import scipy.sparse as sp
 __all__ = ["ring_neighbourhoods"]
 
 
+def _nearest_in_rows(V: np.ndarray, R: sp.csr_matrix, s0: int, s1: int, k: int):
+    """The k nearest candidates of rows s0..s1 of the candidate matrix R (padded with self)."""
+    ptr = R.indptr[s0:s1 + 1]
+    ind = R.indices[ptr[0]:ptr[-1]].astype(np.int64)
+    counts = np.diff(ptr)
+    nr = s1 - s0
+    lmax = int(counts.max())
+    rows = np.repeat(np.arange(nr), counts)
+    pos = np.arange(ind.size) - np.repeat(ptr[:-1] - ptr[0], counts)
+    cand = np.zeros((nr, lmax), dtype=np.int64)
+    cand[rows, pos] = ind
+    diff = np.take(V, ind, axis=0) - np.take(V, rows + s0, axis=0)
+    d2 = np.full((nr, lmax), np.inf)
+    d2[rows, pos] = np.einsum("ij,ij->i", diff, diff)
+    kk = min(k, lmax)
+    if lmax > kk:
+        part = np.argpartition(d2, kk - 1, axis=1)[:, :kk]
+    else:
+        part = np.broadcast_to(np.arange(lmax), (nr, lmax))
+    idx = np.take_along_axis(cand, part, axis=1)
+    valid = np.isfinite(np.take_along_axis(d2, part, axis=1))
+    if kk < k:
+        idx = np.concatenate([idx, np.repeat(idx[:, :1], k - kk, axis=1)], axis=1)
+        valid = np.concatenate([valid, np.zeros((nr, k - kk), dtype=bool)], axis=1)
+    idx = np.where(valid, idx, np.arange(s0, s1)[:, None])
+    return idx, valid
+
+
 def ring_neighbourhoods(
-    V: np.ndarray, A: sp.csr_matrix, k: int, *, max_rings: int = 8, coverage: float = 0.98
+    V: np.ndarray, A: sp.csr_matrix, k: int, *, max_rings: int = 8, coverage: float = 0.98,
+    chunk: int = 8192,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` Euclidean-nearest vertices among each vertex's topological rings.
 
@@ -19,7 +48,7 @@ def ring_neighbourhoods(
 
     Returns
     -------
-    idx : (n, k) int64 neighbour indices, the vertex itself first.
+    idx : (n, k) int64 neighbour indices (the vertex itself among them, in no particular order).
     valid : (n, k) bool, False where a vertex's rings hold fewer than ``k`` vertices.
     """
     n = V.shape[0]
@@ -32,29 +61,9 @@ def ring_neighbourhoods(
             break
         R = (R @ step).tocsr()
         R.data[:] = True
-    counts = np.diff(R.indptr)
-    lmax = int(counts.max())
-    # pad the rows to a dense (n, lmax) candidate table
-    rows = np.repeat(np.arange(n), counts)
-    pos = np.arange(R.indices.size) - np.repeat(R.indptr[:-1], counts)
-    cand = np.zeros((n, lmax), dtype=np.int64)
-    ind = R.indices.astype(np.int64)
-    cand[rows, pos] = ind
-    diff = np.take(V, ind, axis=0) - np.take(V, rows, axis=0)
-    d2 = np.full((n, lmax), np.inf)
-    d2[rows, pos] = np.einsum("ij,ij->i", diff, diff)
-    kk = min(k, lmax)
-    if lmax > kk:
-        part = np.argpartition(d2, kk - 1, axis=1)[:, :kk]
-    else:
-        part = np.broadcast_to(np.arange(lmax), (n, lmax)).copy()
-    pd = np.take_along_axis(d2, part, axis=1)
-    order = np.argsort(pd, axis=1, kind="stable")
-    part = np.take_along_axis(part, order, axis=1)
-    idx = np.take_along_axis(cand, part, axis=1)
-    valid = np.isfinite(np.take_along_axis(pd, order, axis=1))
-    if kk < k:
-        idx = np.concatenate([idx, np.repeat(idx[:, :1], k - kk, axis=1)], axis=1)
-        valid = np.concatenate([valid, np.zeros((n, k - kk), dtype=bool)], axis=1)
-    idx[~valid] = np.arange(n)[:, None].repeat(k, axis=1)[~valid]
+    idx = np.empty((n, k), dtype=np.int64)
+    valid = np.empty((n, k), dtype=bool)
+    for s0 in range(0, n, chunk):  # row blocks keep the padded tables cache-sized
+        s1 = min(n, s0 + chunk)
+        idx[s0:s1], valid[s0:s1] = _nearest_in_rows(V, R, s0, s1, k)
     return idx, valid
