@@ -200,15 +200,23 @@ def _monge(c: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
     return dict(k1=k1, k2=k2, d1=d1, d2=d2, e1=b0, e2=b3, P1=P1, P2=P2)
 
 
-def curvature_field(mesh: TriMesh, *, neighbours: int = 40, chunk: int = 4096) -> CurvatureField:
-    """Jet-fitted :class:`CurvatureField` of a prepared mesh (see the module docstring)."""
+def curvature_field(
+    mesh: TriMesh, *, neighbours: int = 40, chunk: int = 4096,
+    neighbourhood: tuple[np.ndarray, np.ndarray] | None = None,
+) -> CurvatureField:
+    """Jet-fitted :class:`CurvatureField` of a prepared mesh (see the module docstring).
+
+    ``neighbourhood`` may pass a precomputed :func:`ring_neighbourhoods` result.
+    """
     if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
         raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
                           f"and {MAX_NEIGHBOURS} vertices")
     V = mesh.V
     n = len(V)
     Nv = mesh.vertex_normals()
-    idx, valid = ring_neighbourhoods(V, mesh.adjacency(), neighbours)
+    if neighbourhood is None:
+        neighbourhood = ring_neighbourhoods(V, mesh.adjacency(), neighbours)
+    idx, valid = neighbourhood
     out = {k: np.full(n, np.nan) for k in ("k1", "k2", "e1", "e2", "P1", "P2")}
     for k in ("d1", "d2", "N"):
         out[k] = np.full((n, 3), np.nan)

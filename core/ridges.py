@@ -19,15 +19,17 @@ int |d^2 k / ds^2| ds * (half the largest bounding-box side)^2 (CGAL Ridges_3's 
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
-from .curvature import CurvatureField, curvature_field, smooth_extremality
+from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .errors import OptionError
 from .mesh import TriMesh, prepare_mesh
+from .neighbours import ring_neighbourhoods
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 
@@ -269,12 +271,15 @@ def extract_feature_lines(
     -------
     FeatureLines whose ``.lines`` reference ``vertices`` by index.
     """
-    import time
-
     t0 = time.perf_counter()
     mesh = prepare_mesh(vertices, faces)
+    if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
+        raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
+                          f"and {MAX_NEIGHBOURS} vertices")
     t1 = time.perf_counter()
-    fld = curvature_field(mesh, neighbours=neighbours)
+    nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours)
+    t1b = time.perf_counter()
+    fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
     fld = smooth_extremality(mesh, fld, smoothing)
     t2 = time.perf_counter()
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
@@ -283,5 +288,6 @@ def extract_feature_lines(
     t3 = time.perf_counter()
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),
-        timings={"prepare": t1 - t0, "curvature": t2 - t1, "trace": t3 - t2}, n_rejected=rejected,
+        timings={"prepare": t1 - t0, "neighbours": t1b - t1, "fit": t2 - t1b, "trace": t3 - t2},
+        n_rejected=rejected,
     )
