@@ -92,8 +92,10 @@ def torus(n: int, R: float = 1.0, r: float = 0.4, *, seed: int = 0):
     return V, F
 
 
-def gaussian_bump(n: int, height: float = 0.3, sigma: float = 0.25, radius: float = 1.0, *, seed: int = 0):
-    """z = height * exp(-r^2 / (2 sigma^2)) over a disc, about n vertices (sunflower, jittered)."""
+def gaussian_bump(n: int, height: float = 0.3, sigma: float = 0.25, radius: float = 1.0, *, seed: int = 0,
+                  centres=((0.0, 0.0),)):
+    """z = height * sum_c exp(-|xy - c|^2 / (2 sigma^2)) over a disc of the given radius,
+    about n vertices (sunflower lattice, jittered inside, round rim)."""
     rng = np.random.default_rng(seed)
     k = np.arange(n) + 0.5
     rr = radius * np.sqrt(k / n)
@@ -110,7 +112,7 @@ def gaussian_bump(n: int, height: float = 0.3, sigma: float = 0.25, radius: floa
     area = 0.5 * np.abs(c)
     q = 4 * np.sqrt(3) * area / np.sum(e**2, axis=1)
     F = F[q > 0.05]
-    z = height * np.exp(-(xy**2).sum(1) / (2 * sigma**2))
+    z = sum(height * np.exp(-((xy - np.asarray(c)) ** 2).sum(1) / (2 * sigma**2)) for c in centres)
     return np.column_stack([xy, z]), F
 
 

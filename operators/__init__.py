@@ -2,14 +2,20 @@
 
 import bpy
 
-from . import extract
+from . import deform, extract
 
-_classes = (*extract.classes,)
+_classes = (*extract.classes, *deform.classes)
 
 
 def menu_object(self, context):
     self.layout.separator()
     self.layout.operator(extract.MESH_OT_crestline_extract.bl_idname, icon="IPO_EASE_IN_OUT")
+    self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
+
+
+def menu_curves(self, context):
+    self.layout.separator()
+    self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
 
 
 def register() -> None:
@@ -17,9 +23,15 @@ def register() -> None:
         bpy.utils.register_class(c)
     bpy.types.VIEW3D_MT_object.append(menu_object)
     bpy.types.VIEW3D_MT_edit_mesh.append(menu_object)
+    if hasattr(bpy.types, "VIEW3D_MT_edit_curves"):
+        bpy.types.VIEW3D_MT_edit_curves.append(menu_curves)
+    deform.register()
 
 
 def unregister() -> None:
+    deform.unregister()
+    if hasattr(bpy.types, "VIEW3D_MT_edit_curves"):
+        bpy.types.VIEW3D_MT_edit_curves.remove(menu_curves)
     bpy.types.VIEW3D_MT_edit_mesh.remove(menu_object)
     bpy.types.VIEW3D_MT_object.remove(menu_object)
     for c in reversed(_classes):

@@ -2,12 +2,18 @@
 
 import bpy
 
+from ..operators import deform
 from ..operators.extract import OPTION_NAMES, extract_props
 
 
+@deform.deform_props
 @extract_props
 class CrestlineSettings(bpy.types.PropertyGroup):
     """Scene-level defaults that the sidebar buttons pass to the operators."""
+
+    live: bpy.props.BoolProperty(
+        name="Live", default=False,
+        description="Re-deform the mesh on every edit of its feature curves (cached factorisation)")
 
 
 class VIEW3D_PT_crestline_features(bpy.types.Panel):
@@ -36,7 +42,27 @@ class VIEW3D_PT_crestline_features(bpy.types.Panel):
                 col.label(text=f"{fo.name}: {len(fo.data.curves)} lines", icon="OUTLINER_OB_CURVES")
 
 
-classes = (CrestlineSettings, VIEW3D_PT_crestline_features)
+class VIEW3D_PT_crestline_deform(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Crestline"
+    bl_label = "Deform"
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        s = context.scene.crestline
+        for k in deform.OPTION_NAMES:
+            layout.prop(s, k)
+        row = layout.row(align=True)
+        op = row.operator("mesh.crestline_deform", icon="MOD_SIMPLEDEFORM")
+        for k in deform.OPTION_NAMES:
+            setattr(op, k, getattr(s, k))
+        row.prop(s, "live", toggle=True, icon="PLAY" if not s.live else "PAUSE")
+
+
+classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform)
 
 
 def register() -> None:

@@ -22,14 +22,14 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ["__init__.py", "blender_manifest.toml", "core", "operators", "panels"]
-RUNTIME = ["scipy"]
+RUNTIME = ["scipy", "cholespy"]
 PYTHONS = ["3.11", "3.13"]
 #: pip --platform tags per Blender platform (the lowest OS each wheel set supports)
 PLATFORM_TAGS = {
-    "linux-x64": ["manylinux_2_17_x86_64", "manylinux2014_x86_64"],
+    "linux-x64": ["manylinux_2_28_x86_64", "manylinux_2_17_x86_64", "manylinux2014_x86_64"],
     "windows-x64": ["win_amd64"],
-    "macos-arm64": ["macosx_12_0_arm64"],
-    "macos-x64": ["macosx_10_13_x86_64"],
+    "macos-arm64": ["macosx_12_0_arm64"],  # scipy's arm64 wheels need macOS 12
+    "macos-x64": ["macosx_11_0_x86_64"],
 }
 
 

@@ -31,9 +31,9 @@ import addon_utils
 mod = addon_utils.enable("bl_ext.user_default.crestline", default_set=True, handle_error=None)
 bpy.ops.mesh.primitive_ico_sphere_add(subdivisions=4)
 res = bpy.ops.mesh.crestline_extract()
-import scipy, scipy.sparse.linalg
+import scipy, scipy.sparse.linalg, cholespy
 print("RESULT", json.dumps({"enabled": mod is not None, "extract": sorted(res), "scipy": scipy.__file__,
-      "version": scipy.__version__}))
+      "version": scipy.__version__, "cholespy": cholespy.__file__}))
 """
 
 
@@ -61,4 +61,5 @@ def test_built_zip_installs_and_runs_with_its_bundled_scipy(tmp_path):
     assert f["enabled"] and f["extract"] == ["FINISHED"]
     site = Path(user) / "extensions" / ".local" / "lib" / f"python{sys.version_info[0]}.{sys.version_info[1]}"
     assert Path(f["scipy"]).is_relative_to(site), f["scipy"]
+    assert Path(f["cholespy"]).is_relative_to(site), f["cholespy"]
     assert f["version"] == "1.15.3"

@@ -1,0 +1,288 @@
+"""Mesh deformation driven by point constraints: Laplacian editing and ARAP.
+
+Constraints are rows ``sum_k w[r, k] V'[idx[r, k]] = target[r]`` (barycentric bindings, see
+binding.py); ``fixed`` vertices are hard-pinned at their rest positions (anchor vertex group,
+outside the region of interest) and removed from the unknowns.
+
+* Laplacian editing (Sorkine et al. 2004; Hu et al. 2014 §IV):
+  ``V' = argmin |L V' - L V|^2 + omega^2 |C V' - c|^2`` with the uniform ``L = I - D^-1 A``
+  or the cotangent Laplacian.
+* ARAP (Sorkine & Alexa 2007): ``E = 1/4 sum_i sum_j w_ij |(x_i - x_j) - R_i (v_i - v_j)|^2
+  + omega^2 / 2 |C x - c|^2`` with cotangent w_ij clamped at 0, alternating the local step (batched
+  closest rotations) and the global step ``(L + omega^2 C^T C) x = b(R) + omega^2 C^T c``.
+
+Soft mode uses omega as the handle weight. Hard mode meets the constraints exactly with the
+method of multipliers on the same factorised matrix: ``x_k = A^-1 (b + omega^2 C^T (c + y_k))``,
+``y_{k+1} = y_k + c - C x_k`` (every iteration one back-substitution). The matrix only depends
+on the mesh, the constraint rows, fixed set and omega: moving the targets never refactorises.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse import csgraph
+
+from .binding import rows_matrix
+from .errors import OptionError, SolverError
+from .laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
+from .rotations import closest_rotations
+from .solvers import SPDSolver, array_key
+
+__all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "arap_energy", "WEIGHTS"]
+
+WEIGHTS = ("cotan", "uniform")
+
+
+@dataclass
+class DeformSystem:
+    """What a factorisation depends on; ``key`` identifies it."""
+
+    V: np.ndarray
+    F: np.ndarray
+    idx: np.ndarray
+    w: np.ndarray
+    fixed: np.ndarray
+    omega: float
+    key: str = ""
+    free: np.ndarray = field(default=None, repr=False)
+
+    def __post_init__(self):
+        n = len(self.V)
+        self.idx = np.asarray(self.idx, dtype=np.int64).reshape(len(self.idx), -1)
+        self.w = np.asarray(self.w, dtype=np.float64).reshape(self.idx.shape)
+        fixed = np.zeros(n, dtype=bool)
+        fixed[np.asarray(self.fixed, dtype=np.int64)] = True
+        self.fixed = fixed
+        self.free = np.nonzero(~fixed)[0]
+        if not self.omega > 0:
+            raise OptionError(f"handle weight omega = {self.omega} must be > 0")
+
+
+def _check_components(F: np.ndarray, n: int, free: np.ndarray, C: sp.csr_matrix, fixed: np.ndarray) -> None:
+    """Every connected component of free vertices needs a constraint or a fixed neighbour."""
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
+    ncomp, lab = csgraph.connected_components(A + A.T, directed=False)
+    held = np.zeros(ncomp, dtype=bool)
+    if C.nnz:
+        held[lab[C.indices]] = True
+    held[lab[fixed]] = True
+    used = np.zeros(n, dtype=bool)
+    used[F.ravel()] = True
+    bad = ~held[lab] & used
+    if np.any(bad):
+        k = len(np.unique(lab[bad]))
+        raise SolverError(f"{k} connected component(s) ({int(bad.sum())} vertices) have no constraint and no "
+                          "anchor: add a feature line or an anchor vertex on every part")
+
+
+class _Base:
+    """Shared set-up: restricted matrices and the multiplier loop for hard constraints."""
+
+    def __init__(self, sysd: DeformSystem, Lmat: sp.csr_matrix, *, normal: bool, backend: str, hard: bool):
+        self.s = sysd
+        n = len(sysd.V)
+        self.n = n
+        self.hard = hard
+        C = rows_matrix(sysd.idx, sysd.w, n)
+        _check_components(sysd.F, n, sysd.free, C, np.nonzero(sysd.fixed)[0])
+        U = sysd.free
+        K = np.nonzero(sysd.fixed)[0]
+        self.U, self.K = U, K
+        self.C_U = C[:, U].tocsr()
+        self.C_K = C[:, K].tocsr()
+        self.VK = sysd.V[K]
+        self.L = Lmat
+        if normal:  # least squares |L x - d|^2: the normal matrix L^T L
+            LU = Lmat[:, U].tocsc()
+            self.LU, self.LK = LU, Lmat[:, K].tocsc()
+            Q = (LU.T @ LU).tocsr()
+        else:  # L itself is the (PSD) quadratic form
+            Q = Lmat[U][:, U].tocsr()
+            self.LUK = Lmat[U][:, K].tocsr()
+        # soft: the handle weight; hard: a penalty large against the energy's own scale, which
+        # makes the multiplier iterations contract by ~1e-4 per back-substitution
+        w2 = sysd.omega**2 if not hard else 1e4 * float(np.mean(np.abs(Q.diagonal()))) if Q.shape[0] else 1.0
+        A = (Q + w2 * (self.C_U.T @ self.C_U)).tocsr()
+        self.key = sysd.key or array_key(n, sysd.F, sysd.idx, sysd.w, sysd.fixed, sysd.omega, hard, type(self).__name__)
+        self.solver = SPDSolver(A, backend=backend, key=self.key)
+        self.w2 = w2
+        self.y = None  # multipliers (warm-started between solves)
+
+    @property
+    def backend(self) -> str:
+        return self.solver.backend
+
+    def _constraint_targets(self, targets: np.ndarray) -> np.ndarray:
+        return targets - (self.C_K @ self.VK if len(self.K) else 0.0)
+
+    def _solve_with(self, b: np.ndarray, targets: np.ndarray, *, tol: float, max_iter: int) -> np.ndarray:
+        c = self._constraint_targets(targets)
+        if not self.hard:
+            return self.solver.solve(b + self.w2 * (self.C_U.T @ c))
+        y = np.zeros_like(c) if self.y is None or self.y.shape != c.shape else self.y
+        scale = max(1.0, float(np.abs(c).max()) if c.size else 1.0)
+        for _ in range(max_iter):
+            x = self.solver.solve(b + self.w2 * (self.C_U.T @ (c + y)), refine=0)
+            r = c - self.C_U @ x
+            y = y + r
+            if np.abs(r).max(initial=0.0) <= tol * scale:
+                break
+        else:
+            raise SolverError(f"hard constraints not met after {max_iter} iterations (residual "
+                              f"{np.abs(r).max():.2e}): some constraints contradict each other")
+        self.y = y
+        return x
+
+    def _assemble(self, xU: np.ndarray) -> np.ndarray:
+        X = self.s.V.copy()
+        X[self.U] = xU
+        return X
+
+    def constraint_error(self, X: np.ndarray, targets: np.ndarray) -> np.ndarray:
+        """Per-constraint distance |C X - c| (p,)."""
+        C = rows_matrix(self.s.idx, self.s.w, self.n)
+        return np.linalg.norm(C @ X - targets, axis=1)
+
+
+class LaplacianDeformer(_Base):
+    """Laplacian editing with uniform or cotangent weights (see the module docstring)."""
+
+    def __init__(self, sysd: DeformSystem, *, weights: str = "cotan", hard: bool = False, backend: str = "auto"):
+        if weights not in WEIGHTS:
+            raise OptionError(f"weights must be one of {WEIGHTS}, not {weights!r}")
+        n = len(sysd.V)
+        E = np.unique(np.sort(np.concatenate([sysd.F[:, [0, 1]], sysd.F[:, [1, 2]], sysd.F[:, [2, 0]]]), 1), axis=0)
+        L = uniform_laplacian(n, E) if weights == "uniform" else cotangent_laplacian(sysd.V, sysd.F)
+        self.weights = weights
+        super().__init__(sysd, L, normal=True, backend=backend, hard=hard)
+        self.delta = L @ sysd.V  # rest Laplacian coordinates
+
+    def solve(self, targets: np.ndarray, *, tol: float = 1e-12, max_iter: int = 200) -> np.ndarray:
+        """Deformed positions (n, 3) for constraint targets (p, 3)."""
+        d = self.delta - (self.LK @ self.VK if len(self.K) else 0.0)
+        b = self.LU.T @ d
+        return self._assemble(self._solve_with(b, np.asarray(targets, float), tol=tol, max_iter=max_iter))
+
+
+def arap_energy(V: np.ndarray, X: np.ndarray, IJ: np.ndarray, w: np.ndarray, R: np.ndarray | None = None) -> float:
+    """ARAP energy 1/2 sum_edges w_ij |x_ij - R_i v_ij|^2 + |x_ij - R_j v_ij|^2 (both directions,
+    = 1/4 sum_i sum_j with the symmetric w); R defaults to the optimal rotations."""
+    i, j = IJ[:, 0], IJ[:, 1]
+    ev = V[i] - V[j]
+    ex = X[i] - X[j]
+    if R is None:
+        R = _optimal_rotations(V, X, IJ, w)
+    ri = np.einsum("nab,nb->na", R[i], ev)
+    rj = np.einsum("nab,nb->na", R[j], ev)
+    return float(0.5 * np.sum(w * (np.sum((ex - ri) ** 2, 1) + np.sum((ex - rj) ** 2, 1))) * 0.5)
+
+
+def _edge_cot_weights(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Undirected edges (k, 2) and their ARAP weights w_ij = max((cot a + cot b) / 2, 0).
+
+    Negative cotangent weights (obtuse triangles) are clamped to zero: with them the ARAP
+    energy is not bounded below and even an exactly rigid edit stops being its minimiser.
+    """
+    IJ, w = cotangent_weights(V, F)
+    IJ = np.sort(IJ, axis=1)
+    n = len(V)
+    key, inv = np.unique(IJ[:, 0] * n + IJ[:, 1], return_inverse=True)
+    return np.stack([key // n, key % n], 1), np.maximum(np.bincount(inv.ravel(), w), 0.0)
+
+
+def _covariances(V, X, IJ, w, inc):
+    ev = V[IJ[:, 0]] - V[IJ[:, 1]]
+    ex = X[IJ[:, 0]] - X[IJ[:, 1]]
+    P = (w[:, None, None] * ex[:, :, None] * ev[:, None, :]).reshape(-1, 9)  # x v^T: tr(R^T S)
+    return (inc @ P).reshape(-1, 3, 3)
+
+
+def _optimal_rotations(V, X, IJ, w):
+    n = len(V)
+    inc = sp.csr_matrix((np.ones(2 * len(IJ)), (IJ.T.ravel(), np.tile(np.arange(len(IJ)), 2))),
+                        shape=(n, len(IJ)))
+    return closest_rotations(_covariances(V, X, IJ, w, inc))
+
+
+class ARAPDeformer(_Base):
+    """As-rigid-as-possible deformation (see the module docstring)."""
+
+    def __init__(self, sysd: DeformSystem, *, hard: bool = False, backend: str = "auto"):
+        V, F = sysd.V, sysd.F
+        n = len(V)
+        self.IJ, self.wij = _edge_cot_weights(V, F)
+        i, j = self.IJ[:, 0], self.IJ[:, 1]
+        W = sp.coo_matrix((np.concatenate([self.wij, self.wij]), (np.concatenate([i, j]), np.concatenate([j, i]))),
+                          shape=(n, n)).tocsr()
+        L = (sp.diags(np.asarray(W.sum(1)).ravel()) - W).tocsr()
+        super().__init__(sysd, L, normal=False, backend=backend, hard=hard)
+        k = len(self.IJ)
+        e = np.arange(k)
+        # vertex-edge incidence: S_i and S_j both receive w v_ij x_ij^T; b_i gets +, b_j gets -
+        self.inc = sp.csr_matrix((np.ones(2 * k), (np.concatenate([i, j]), np.concatenate([e, e]))), shape=(n, k))
+        self.dif = sp.csr_matrix((np.concatenate([np.ones(k), -np.ones(k)]), (np.concatenate([i, j]),
+                                 np.concatenate([e, e]))), shape=(n, k))
+        self.ev = V[i] - V[j]
+        self.last: np.ndarray | None = None
+        self.energies: list[float] = []
+
+    def rigid_guess(self, targets: np.ndarray) -> np.ndarray:
+        """Cold start: the rest shape moved by the best rigid fit (Kabsch) of the constraint
+        points to their targets; exact when the edit is itself rigid, the identity for a
+        local edit whose anchors hold still. Skipped when vertices are pinned."""
+        if len(self.K) or len(targets) < 3:
+            return self.s.V
+        C = rows_matrix(self.s.idx, self.s.w, self.n)
+        P = C @ self.s.V
+        pc, qc = P.mean(0), targets.mean(0)
+        R = closest_rotations(((targets - qc).T @ (P - pc))[None])[0]
+        return (self.s.V - pc) @ R.T + qc
+
+    def rotations(self, X: np.ndarray) -> np.ndarray:
+        return closest_rotations(_covariances(self.s.V, X, self.IJ, self.wij, self.inc))
+
+    def _rhs(self, R: np.ndarray) -> np.ndarray:
+        i, j = self.IJ[:, 0], self.IJ[:, 1]
+        Rs = R[i] + R[j]
+        term = 0.5 * self.wij[:, None] * np.einsum("nab,nb->na", Rs, self.ev)
+        b = self.dif @ term
+        bU = b[self.U]
+        if len(self.K):
+            bU = bU - self.LUK @ self.VK
+        return bU
+
+    def energy(self, X: np.ndarray, R: np.ndarray, targets: np.ndarray) -> float:
+        e = arap_energy(self.s.V, X, self.IJ, self.wij, R)
+        if self.hard:
+            return e
+        C = rows_matrix(self.s.idx, self.s.w, self.n)
+        return e + 0.5 * self.w2 * float(np.sum((C @ X - targets) ** 2))
+
+    def solve(self, targets: np.ndarray, *, iterations: int = 20, tol: float = 1e-6, X0: np.ndarray | None = None,
+              warm: bool = True, record: bool = False) -> np.ndarray:
+        """Iterate local/global steps from X0 (default: the previous result, else the rest
+        shape) until the relative energy decrease is below ``tol`` or ``iterations`` is reached."""
+        targets = np.asarray(targets, float)
+        if X0 is not None:
+            X = X0
+        elif warm and self.last is not None:
+            X = self.last
+        else:
+            X = self.rigid_guess(targets)
+        self.energies = []
+        prev = None
+        for _ in range(max(1, iterations)):
+            R = self.rotations(X)
+            X = self._assemble(self._solve_with(self._rhs(R), targets, tol=1e-12, max_iter=200))
+            if record or tol > 0:
+                e = self.energy(X, self.rotations(X), targets) if record else self.energy(X, R, targets)
+                self.energies.append(e)
+                if prev is not None and prev - e <= tol * max(prev, 1e-300):
+                    break
+                prev = e
+        self.last = X
+        return X

@@ -1,0 +1,103 @@
+"""One deformation request, as the operator and the live preview issue it (no bpy here).
+
+Curve data in, deformed vertex positions out, through the factorisation cache: the system
+matrix is rebuilt only when something it depends on changes (see cache.py).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .cache import DEFAULT_CACHE, FactorCache
+from .curve_constraints import constraints_from_curves
+from .deform import ARAPDeformer, DeformSystem, LaplacianDeformer
+from .errors import CrestlineError, OptionError
+from .solvers import array_key
+
+__all__ = ["METHODS", "DeformResult", "deform_to_curves"]
+
+METHODS = ("arap", "laplacian_cotan", "laplacian_uniform")
+
+
+@dataclass
+class DeformResult:
+    X: np.ndarray
+    handle_error: float  # max |C X - c| over the moved points (object units)
+    anchor_error: float  # max over the unmoved (anchor) points
+    n_handles: int
+    n_anchors: int
+    factorised: bool
+    backend: str
+    seconds: float
+    iterations: int = 0
+    warnings: list[str] = field(default_factory=list)
+
+
+def deform_to_curves(
+    V: np.ndarray,
+    F: np.ndarray,
+    *,
+    position: np.ndarray,
+    rest: np.ndarray,
+    edges: np.ndarray,
+    t: np.ndarray,
+    curve_of_point: np.ndarray,
+    method: str = "arap",
+    omega: float = 100.0,
+    hard: bool = False,
+    iterations: int = 20,
+    free_unmoved_lines: bool = False,
+    anchors: np.ndarray | None = None,
+    roi_distance: float = 0.0,
+    topology: str = "",
+    cache: FactorCache | None = None,
+    X0: np.ndarray | None = None,
+    require_moved: bool = True,
+    backend: str = "auto",
+) -> DeformResult:
+    """Deform (V, F) so that the bound curve points reach ``position``.
+
+    Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
+    the mesh, or when a hard solve cannot meet contradicting constraints.
+    """
+    if method not in METHODS:
+        raise OptionError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+    t0 = time.perf_counter()
+    cache = DEFAULT_CACHE if cache is None else cache
+    V = np.asarray(V, float)
+    F = np.asarray(F, np.int64)
+    Eall = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    h = float(np.mean(np.linalg.norm(V[Eall[:, 0]] - V[Eall[:, 1]], axis=1)))
+    cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
+                                 free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance)
+    if require_moved and not np.any(cc.moved):
+        raise CrestlineError("no feature curve point has moved: move, rotate or scale some curve points "
+                             "in the feature object's Edit Mode first")
+    if len(cc.idx) == 0 and len(cc.fixed) == 0:
+        raise CrestlineError("nothing constrains the mesh: no bound curve points and no anchors")
+    key = array_key(topology, V, F, method, omega, hard, cc.idx, cc.w, cc.fixed)
+    built = []
+
+    def build():
+        built.append(True)
+        sysd = DeformSystem(V, F, cc.idx, cc.w, cc.fixed, omega, key=key)
+        if method == "arap":
+            return ARAPDeformer(sysd, hard=hard, backend=backend)
+        return LaplacianDeformer(sysd, weights=method.split("_")[1], hard=hard, backend=backend)
+
+    deformer = cache.get(key, build)
+    if method == "arap":
+        X = deformer.solve(cc.targets, iterations=iterations, X0=X0)
+        its = len(deformer.energies)
+    else:
+        X = deformer.solve(cc.targets)
+        its = 1
+    err = deformer.constraint_error(X, cc.targets)
+    return DeformResult(
+        X=X, handle_error=float(err[cc.moved].max(initial=0.0)), anchor_error=float(err[~cc.moved].max(initial=0.0)),
+        n_handles=int(cc.moved.sum()), n_anchors=int((~cc.moved).sum()), factorised=bool(built),
+        backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, warnings=cc.warnings,
+    )

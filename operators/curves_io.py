@@ -1,0 +1,40 @@
+"""Read the feature object's per-point data into numpy (foreach_get only)."""
+
+from __future__ import annotations
+
+import bpy
+
+import numpy as np
+
+
+def _attr(cv, name: str, width: int, dtype, key: str, default=None):
+    a = cv.attributes.get(name)
+    n = len(cv.points)
+    if a is None:
+        return default
+    out = np.empty(n * width, dtype=dtype)
+    a.data.foreach_get(key, out)
+    return out.reshape(n, width) if width > 1 else out
+
+
+def read_feature_points(cv: bpy.types.Curves) -> dict[str, np.ndarray]:
+    """position, rest, edges, t and the curve index of every point of a Curves datablock.
+
+    Points without a binding (added in Edit Mode) read as edge (0, 0), which core projects.
+    """
+    n = len(cv.points)
+    pos = _attr(cv, "position", 3, np.float32, "vector").astype(np.float64)
+    rest = _attr(cv, "crest_rest", 3, np.float32, "vector", default=pos.astype(np.float32)).astype(np.float64)
+    edges = _attr(cv, "crest_edge", 2, np.int32, "value", default=np.zeros((n, 2), np.int32)).astype(np.int64)
+    t = _attr(cv, "crest_t", 1, np.float32, "value", default=np.zeros(n, np.float32)).astype(np.float64)
+    offs = np.empty(len(cv.curves) + 1, dtype=np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    curve = np.repeat(np.arange(len(cv.curves)), np.diff(offs))
+    return {"position": pos, "rest": rest, "edges": edges, "t": t, "curve_of_point": curve}
+
+
+def positions_signature(cv: bpy.types.Curves) -> int:
+    """A hash of the point positions (detects real edits among depsgraph updates)."""
+    pos = np.empty(len(cv.points) * 3, dtype=np.float32)
+    cv.attributes["position"].data.foreach_get("vector", pos)
+    return hash(pos.tobytes())

@@ -1,0 +1,42 @@
+"""Results go into shape keys: the Basis is the user's mesh, never overwritten."""
+
+from __future__ import annotations
+
+import bpy
+
+import numpy as np
+
+
+def write_shape_key(obj: bpy.types.Object, name: str, X: np.ndarray) -> bpy.types.ShapeKey:
+    """Create (or update) shape key ``name`` with positions X (n, 3); a Basis is added first when
+    the mesh has no shape keys. Other keys are left as they are. The key's value is set to 1."""
+    me = obj.data
+    if me.shape_keys is None:
+        obj.shape_key_add(name="Basis", from_mix=False)
+    kb = me.shape_keys.key_blocks.get(name)
+    if kb is None:
+        kb = obj.shape_key_add(name=name, from_mix=False)
+    kb.data.foreach_set("co", np.ascontiguousarray(X, dtype=np.float32).ravel())
+    kb.value = 1.0
+    me.update()
+    return kb
+
+
+def read_shape_key(obj: bpy.types.Object, name: str) -> np.ndarray | None:
+    keys = obj.data.shape_keys
+    kb = keys.key_blocks.get(name) if keys else None
+    if kb is None:
+        return None
+    co = np.empty(len(kb.data) * 3, dtype=np.float32)
+    kb.data.foreach_get("co", co)
+    return co.reshape(-1, 3).astype(np.float64)
+
+
+def anchor_vertices(obj: bpy.types.Object, group: str) -> np.ndarray:
+    """Indices of the vertices in vertex group ``group`` with weight > 0 (empty if absent)."""
+    vg = obj.vertex_groups.get(group) if group else None
+    if vg is None:
+        return np.zeros(0, dtype=np.int64)
+    gi = vg.index
+    return np.array([v.index for v in obj.data.vertices if any(g.group == gi and g.weight > 0 for g in v.groups)],
+                    dtype=np.int64)

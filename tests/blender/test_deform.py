@@ -1,0 +1,154 @@
+"""mesh.crestline_deform and the live preview, headless."""
+
+import bpy
+
+import importlib
+
+import numpy as np
+import pytest
+from helpers import curve_attr, mesh_object
+
+from core import shapes
+
+
+def offsets(cv):
+    o = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", o)
+    return o
+
+
+def key_co(ob, name="Crestline"):
+    kb = ob.data.shape_keys.key_blocks[name]
+    co = np.empty(len(kb.data) * 3, np.float32)
+    kb.data.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+def set_positions(cv, P):
+    cv.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
+    cv.update_tag()
+
+
+@pytest.fixture
+def bumps():
+    V, F = shapes.gaussian_bump(6000, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
+    ob = mesh_object("Bumps", V, F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    fo = bpy.data.objects["Bumps Features"]
+    return ob, fo
+
+
+def move_ring(fo, dz=0.1):
+    """Translate the right valley ring (as the native G Z would) and return its point slice."""
+    cv = fo.data
+    kinds = curve_attr(cv, "crest_kind", dtype=np.int8)
+    o = offsets(cv)
+    P = curve_attr(cv, "position", 3)
+    ring = next(i for i in range(len(kinds)) if kinds[i] == 1 and P[o[i]:o[i + 1], 0].mean() > 0)
+    sl = slice(o[ring], o[ring + 1])
+    P[sl, 2] += dz
+    set_positions(cv, P)
+    return sl, P
+
+
+def test_deform_writes_shape_key_and_keeps_basis(bumps):
+    ob, fo = bumps
+    V0 = np.array([v.co[:] for v in ob.data.vertices])
+    ob.shape_key_add(name="Basis")
+    user = ob.shape_key_add(name="UserKey")
+    user.data[0].co = (9, 9, 9)
+    sl, P = move_ring(fo)
+    bpy.context.view_layer.objects.active = fo  # works from the feature object too (Edit Curves menu)
+    assert bpy.ops.mesh.crestline_deform(method="arap") == {"FINISHED"}
+    keys = [k.name for k in ob.data.shape_keys.key_blocks]
+    assert keys == ["Basis", "UserKey", "Crestline"]
+    assert tuple(ob.data.shape_keys.key_blocks["UserKey"].data[0].co) == (9, 9, 9)
+    assert np.allclose(key_co(ob, "Basis"), V0, atol=1e-6)
+    X = key_co(ob)
+    assert ob.data.shape_keys.key_blocks["Crestline"].value == 1.0
+    ring = curve_attr(fo.data, "crest_rest", 3)[sl]
+    near = np.linalg.norm(V0[:, None, :2] - ring[None, ::8, :2], axis=2).min(1) < 0.02
+    assert np.mean(X[near, 2] - V0[near, 2]) > 0.08  # the surface under the ring rose with it
+
+
+def test_translating_every_curve_point_translates_the_mesh(bumps):
+    ob, fo = bumps
+    V0 = np.array([v.co[:] for v in ob.data.vertices])
+    P = curve_attr(fo.data, "position", 3)
+    d = np.array([0.2, -0.1, 0.3])
+    set_positions(fo.data, P + d)
+    for method in ("arap", "laplacian_cotan", "laplacian_uniform"):
+        bpy.context.view_layer.objects.active = ob
+        assert bpy.ops.mesh.crestline_deform(method=method) == {"FINISHED"}
+        # Blender stores positions in float32: each point's displacement carries ~1e-7 rounding
+        # noise, which soft constraints on edges with t near 0 or 1 amplify (up to ~omega / 2).
+        # The float64 core test holds 1e-6 * bbox; here 1e-5 * bbox is what float32 input allows.
+        assert np.abs(key_co(ob) - (V0 + d)).max() <= 1e-5 * 3.2, method
+
+
+def test_undo_restores_previous_shape_key_state(bumps):
+    ob, fo = bumps
+    move_ring(fo)
+    bpy.context.view_layer.objects.active = ob
+    bpy.ops.ed.undo_push(message="before")
+    assert bpy.ops.mesh.crestline_deform("EXEC_DEFAULT", True) == {"FINISHED"}
+    assert ob.data.shape_keys is not None
+    bpy.ops.ed.undo()
+    ob = bpy.data.objects["Bumps"]
+    assert ob.data.shape_keys is None
+
+
+def test_live_preview_three_edits_one_factorisation(bumps, addon):
+    ob, fo = bumps
+    cache = importlib.import_module(addon + ".core.cache").DEFAULT_CACHE
+    live = importlib.import_module(addon + ".operators.deform")
+    cache.clear()
+    scene = bpy.context.scene
+    scene.crestline.method = "laplacian_cotan"
+    bpy.context.view_layer.objects.active = fo
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.context.view_layer.update()
+    scene.crestline.live = True  # toggled on in the curves' Edit Mode
+    stats0 = dict(live.LIVE_STATS)
+    zs = []
+    for _ in range(3):
+        move_ring(fo, 0.05)
+        bpy.context.view_layer.update()
+        zs.append(key_co(ob)[:, 2].max())
+    n_updates = live.LIVE_STATS["updates"] - stats0["updates"]
+    bpy.ops.object.mode_set(mode="OBJECT")
+    scene.crestline.live = False
+    assert n_updates == 3, live.LIVE_STATS
+    assert zs[0] < zs[1] < zs[2]
+    assert cache.misses == 1 and cache.hits == 2  # only the first edit factorised
+
+
+def test_clear_errors(bumps):
+    ob, fo = bumps
+    bpy.context.view_layer.objects.active = ob
+    with pytest.raises(RuntimeError, match="no feature curve point has moved"):
+        bpy.ops.mesh.crestline_deform()
+    other = mesh_object("Plain", *shapes.ellipsoid(300))
+    bpy.context.view_layer.objects.active = other
+    with pytest.raises(RuntimeError, match="has no feature object"):
+        bpy.ops.mesh.crestline_deform()
+    # the mesh is edited after extraction
+    bpy.context.view_layer.objects.active = ob
+    move_ring(fo)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="SELECT")
+    bpy.ops.mesh.subdivide()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    with pytest.raises(RuntimeError, match="edited after its feature lines were extracted"):
+        bpy.ops.mesh.crestline_deform()
+
+
+def test_hard_mode_with_an_unconstrained_part_is_an_error():
+    V, F = shapes.gaussian_bump(6000, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
+    V2, F2 = shapes.ellipsoid(200)
+    ob = mesh_object("Two", np.vstack([V, V2 * 0.1 + [3, 0, 0]]), np.vstack([F, F2 + len(V)]))
+    assert bpy.ops.mesh.crestline_extract(min_length=40) == {"FINISHED"}  # lines on the bumps only
+    move_ring(bpy.data.objects["Two Features"])
+    bpy.context.view_layer.objects.active = ob
+    with pytest.raises(RuntimeError, match="no constraint and no anchor"):
+        bpy.ops.mesh.crestline_deform(hard=True)
