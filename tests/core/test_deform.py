@@ -257,7 +257,8 @@ def test_unbound_points_are_projected_and_pull_the_surface():
     V, F, res, pos, edges, t, cur = two_bumps()
     new = np.array([[0.0, 0.5, 0.2]])  # a drawn point above the flat part
     r = deform_to_curves(V, F, position=np.vstack([pos, new]), rest=np.vstack([pos, new]),
-                         edges=np.vstack([edges, [[0, 0]]]), t=np.append(t, 0), curve_of_point=np.append(cur, cur.max() + 1),
+                         edges=np.vstack([edges, [[0, 0]]]), t=np.append(t, 0),
+                         curve_of_point=np.append(cur, cur.max() + 1),
                          method="laplacian_cotan", omega=100.0)
     assert any("projected onto the surface" in w for w in r.warnings)
     assert r.n_handles == 1 and r.handle_error < 0.01
