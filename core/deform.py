@@ -92,6 +92,7 @@ class _Base:
         U = sysd.free
         K = np.nonzero(sysd.fixed)[0]
         self.U, self.K = U, K
+        self.C = C
         self.C_U = C[:, U].tocsr()
         self.C_K = C[:, K].tocsr()
         self.VK = sysd.V[K]
@@ -144,8 +145,7 @@ class _Base:
 
     def constraint_error(self, X: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Per-constraint distance |C X - c| (p,)."""
-        C = rows_matrix(self.s.idx, self.s.w, self.n)
-        return np.linalg.norm(C @ X - targets, axis=1)
+        return np.linalg.norm(self.C @ X - targets, axis=1)
 
 
 class LaplacianDeformer(_Base):
@@ -160,12 +160,12 @@ class LaplacianDeformer(_Base):
         self.weights = weights
         super().__init__(sysd, L, normal=True, backend=backend, hard=hard)
         self.delta = L @ sysd.V  # rest Laplacian coordinates
+        d = self.delta - (self.LK @ self.VK if len(self.K) else 0.0)
+        self.b = self.LU.T @ d  # independent of the targets: computed once
 
     def solve(self, targets: np.ndarray, *, tol: float = 1e-12, max_iter: int = 200) -> np.ndarray:
         """Deformed positions (n, 3) for constraint targets (p, 3)."""
-        d = self.delta - (self.LK @ self.VK if len(self.K) else 0.0)
-        b = self.LU.T @ d
-        return self._assemble(self._solve_with(b, np.asarray(targets, float), tol=tol, max_iter=max_iter))
+        return self._assemble(self._solve_with(self.b, np.asarray(targets, float), tol=tol, max_iter=max_iter))
 
 
 def arap_energy(V: np.ndarray, X: np.ndarray, IJ: np.ndarray, w: np.ndarray, R: np.ndarray | None = None) -> float:
@@ -209,7 +209,13 @@ def _optimal_rotations(V, X, IJ, w):
 
 
 class ARAPDeformer(_Base):
-    """As-rigid-as-possible deformation (see the module docstring)."""
+    """As-rigid-as-possible deformation (see the module docstring).
+
+    Per iteration: covariances S_i = sum_j w_ij x_ij v_ij^T (edge gathers + one sparse
+    product), closest rotations warm-started from the previous eigenbases, the right-hand side
+    b_i = 1/2 [R_i (L V)_i + (W R)_i v_i - (W (R v))_i] (two sparse products, no per-edge 3 x 3
+    gathers; W the weight adjacency, coordinates centred for precision), one back-substitution.
+    """
 
     def __init__(self, sysd: DeformSystem, *, hard: bool = False, backend: str = "auto"):
         V, F = sysd.V, sysd.F
@@ -222,12 +228,15 @@ class ARAPDeformer(_Base):
         super().__init__(sysd, L, normal=False, backend=backend, hard=hard)
         k = len(self.IJ)
         e = np.arange(k)
-        # vertex-edge incidence: S_i and S_j both receive w v_ij x_ij^T; b_i gets +, b_j gets -
+        # vertex-edge incidence: S_i and S_j both receive w x_ij v_ij^T
         self.inc = sp.csr_matrix((np.ones(2 * k), (np.concatenate([i, j]), np.concatenate([e, e]))), shape=(n, k))
-        self.dif = sp.csr_matrix((np.concatenate([np.ones(k), -np.ones(k)]), (np.concatenate([i, j]),
-                                 np.concatenate([e, e]))), shape=(n, k))
-        self.ev = V[i] - V[j]
+        self.W = W
+        self.Vc = V - V.mean(axis=0)
+        self.LV = L @ self.Vc
+        self.ev = np.take(V, i, axis=0) - np.take(V, j, axis=0)
+        self.c0 = 0.5 * float(np.sum(self.wij * np.einsum("ij,ij->i", self.ev, self.ev)))
         self.last: np.ndarray | None = None
+        self._basis: np.ndarray | None = None
         self.energies: list[float] = []
 
     def rigid_guess(self, targets: np.ndarray) -> np.ndarray:
@@ -236,36 +245,48 @@ class ARAPDeformer(_Base):
         local edit whose anchors hold still. Skipped when vertices are pinned."""
         if len(self.K) or len(targets) < 3:
             return self.s.V
-        C = rows_matrix(self.s.idx, self.s.w, self.n)
-        P = C @ self.s.V
+        P = self.C @ self.s.V
         pc, qc = P.mean(0), targets.mean(0)
         R = closest_rotations(((targets - qc).T @ (P - pc))[None])[0]
         return (self.s.V - pc) @ R.T + qc
 
-    def rotations(self, X: np.ndarray) -> np.ndarray:
-        return closest_rotations(_covariances(self.s.V, X, self.IJ, self.wij, self.inc))
+    def covariances(self, X: np.ndarray) -> np.ndarray:
+        i, j = self.IJ[:, 0], self.IJ[:, 1]
+        wex = (np.take(X, i, axis=0) - np.take(X, j, axis=0)) * self.wij[:, None]
+        P = (wex[:, :, None] * self.ev[:, None, :]).reshape(-1, 9)
+        return (self.inc @ P).reshape(-1, 3, 3)
+
+    def rotations(self, X: np.ndarray, *, warm: bool = False) -> np.ndarray:
+        S = self.covariances(X)
+        R, self._basis = closest_rotations(S, basis=self._basis if warm else None, return_basis=True)
+        return R
+
+    def _rhs_full(self, R: np.ndarray) -> np.ndarray:
+        n = self.n
+        R9 = R.reshape(n, 9)
+        WR = (self.W @ R9).reshape(n, 3, 3)
+        Rv = np.einsum("nab,nb->na", R, self.Vc)
+        return 0.5 * (np.einsum("nab,nb->na", R, self.LV) + np.einsum("nab,nb->na", WR, self.Vc) - self.W @ Rv)
 
     def _rhs(self, R: np.ndarray) -> np.ndarray:
-        i, j = self.IJ[:, 0], self.IJ[:, 1]
-        Rs = R[i] + R[j]
-        term = 0.5 * self.wij[:, None] * np.einsum("nab,nb->na", Rs, self.ev)
-        b = self.dif @ term
-        bU = b[self.U]
+        bU = self._rhs_full(R)[self.U]
         if len(self.K):
             bU = bU - self.LUK @ self.VK
         return bU
 
     def energy(self, X: np.ndarray, R: np.ndarray, targets: np.ndarray) -> float:
-        e = arap_energy(self.s.V, X, self.IJ, self.wij, R)
+        """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the soft constraint term)."""
+        Xc = X - self.s.V.mean(axis=0)
+        e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * self._rhs_full(R))) + self.c0
         if self.hard:
             return e
-        C = rows_matrix(self.s.idx, self.s.w, self.n)
-        return e + 0.5 * self.w2 * float(np.sum((C @ X - targets) ** 2))
+        return e + 0.5 * self.w2 * float(np.sum((self.C @ X - targets) ** 2))
 
     def solve(self, targets: np.ndarray, *, iterations: int = 20, tol: float = 1e-6, X0: np.ndarray | None = None,
               warm: bool = True, record: bool = False) -> np.ndarray:
-        """Iterate local/global steps from X0 (default: the previous result, else the rest
-        shape) until the relative energy decrease is below ``tol`` or ``iterations`` is reached."""
+        """Iterate local/global steps from X0 (default: the previous result, else a rigid fit of
+        the rest shape) until the relative energy decrease is below ``tol`` or ``iterations``
+        is reached. ``record`` stores the energy after every iteration (at optimal rotations)."""
         targets = np.asarray(targets, float)
         if X0 is not None:
             X = X0
@@ -275,13 +296,13 @@ class ARAPDeformer(_Base):
             X = self.rigid_guess(targets)
         self.energies = []
         prev = None
-        for _ in range(max(1, iterations)):
-            R = self.rotations(X)
+        for it in range(max(1, iterations)):
+            R = self.rotations(X, warm=it > 0 or (warm and self._basis is not None))
             X = self._assemble(self._solve_with(self._rhs(R), targets, tol=1e-12, max_iter=200))
             if record or tol > 0:
-                e = self.energy(X, self.rotations(X), targets) if record else self.energy(X, R, targets)
+                e = self.energy(X, self.rotations(X, warm=True), targets) if record else self.energy(X, R, targets)
                 self.energies.append(e)
-                if prev is not None and prev - e <= tol * max(prev, 1e-300):
+                if prev is not None and prev - e <= tol * max(abs(prev), 1e-300):
                     break
                 prev = e
         self.last = X

@@ -22,6 +22,21 @@ __all__ = ["METHODS", "DeformResult", "deform_to_curves"]
 METHODS = ("arap", "laplacian_cotan", "laplacian_uniform")
 
 
+_H_CACHE: dict[str, float] = {}
+
+
+def _mean_edge_length(mesh_key: str, V: np.ndarray, F: np.ndarray) -> float:
+    """h of the rest mesh (face edges; interior edges counted twice), memoised per mesh key."""
+    h = _H_CACHE.get(mesh_key)
+    if h is None:
+        d = V[F] - V[np.roll(F, -1, axis=1)]
+        h = float(np.mean(np.sqrt(np.einsum("mij,mij->mi", d, d))))
+        if len(_H_CACHE) > 16:
+            _H_CACHE.clear()
+        _H_CACHE[mesh_key] = h
+    return h
+
+
 @dataclass
 class DeformResult:
     X: np.ndarray
@@ -33,6 +48,7 @@ class DeformResult:
     backend: str
     seconds: float
     iterations: int = 0
+    h: float = 0.0  # mean edge length of the rest mesh
     warnings: list[str] = field(default_factory=list)
 
 
@@ -69,8 +85,8 @@ def deform_to_curves(
     cache = DEFAULT_CACHE if cache is None else cache
     V = np.asarray(V, float)
     F = np.asarray(F, np.int64)
-    Eall = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    h = float(np.mean(np.linalg.norm(V[Eall[:, 0]] - V[Eall[:, 1]], axis=1)))
+    mesh_key = array_key(topology or F, V)
+    h = _mean_edge_length(mesh_key, V, F)
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
                                  free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance)
     if require_moved and not np.any(cc.moved):
@@ -78,7 +94,7 @@ def deform_to_curves(
                              "in the feature object's Edit Mode first")
     if len(cc.idx) == 0 and len(cc.fixed) == 0:
         raise CrestlineError("nothing constrains the mesh: no bound curve points and no anchors")
-    key = array_key(topology, V, F, method, omega, hard, cc.idx, cc.w, cc.fixed)
+    key = array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed)
     built = []
 
     def build():
@@ -99,5 +115,5 @@ def deform_to_curves(
     return DeformResult(
         X=X, handle_error=float(err[cc.moved].max(initial=0.0)), anchor_error=float(err[~cc.moved].max(initial=0.0)),
         n_handles=int(cc.moved.sum()), n_anchors=int((~cc.moved).sum()), factorised=bool(built),
-        backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, warnings=cc.warnings,
+        backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, h=h, warnings=cc.warnings,
     )

@@ -1,11 +1,13 @@
 """Batched closest rotations (the ARAP local step) without a Python loop or LAPACK per matrix.
 
-For S (n, 3, 3) the rotation maximising tr(R^T S)... more precisely the R in SO(3) that
-minimises sum_j w_j |x_j - R v_j|^2 for S = sum_j w_j x_j v_j^T, is R = U diag(1, 1, det) V^T
-from S = U Sigma V^T (Kabsch / Sorkine & Alexa 2007, §3). Here V and Sigma^2 come from cyclic
-Jacobi sweeps on S^T S vectorised over the batch, U's first two columns from S V (Gram-Schmidt)
-and u3 = u1 x u2, v3 = v1 x v2, which yields det(R) = +1 directly and stays well defined for
-rank-2 S (flat neighbourhoods).
+For covariances S (n, 3, 3) the rotation R in SO(3) maximising tr(R^T S) (i.e. minimising
+sum_j w_j |x_j - R v_j|^2 for S = sum_j w_j x_j v_j^T) is R = U diag(1, 1, det) V^T from
+S = U Sigma V^T (Kabsch; Sorkine & Alexa 2007, §3). V and Sigma^2 come from cyclic Jacobi
+sweeps on S^T S; U's first two columns from S V by Gram-Schmidt, u3 = u1 x u2 and
+v3 = v1 x v2, which gives det(R) = +1 directly and stays well defined for rank-2 S (flat
+neighbourhoods). Everything runs on structure-of-arrays copies of the 3 x 3 entries, so each
+step is one contiguous vector operation over the batch; a previous eigenbasis can warm-start
+the sweeps (ARAP iterations change the rotations little).
 """
 
 from __future__ import annotations
@@ -14,76 +16,126 @@ import numpy as np
 
 __all__ = ["closest_rotations", "sym_eig3"]
 
+_PAIRS = ((0, 1, 2), (0, 2, 1), (1, 2, 0))
 
-def sym_eig3(A: np.ndarray, sweeps: int = 5) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (n, 3), descending, and eigenvectors (n, 3, 3) (columns) of symmetric A.
 
-    Cyclic Jacobi (Numerical Recipes §11.1) on structure-of-arrays copies of the entries, so
-    every update is one contiguous vector operation over the batch.
-    """
-    a = {(i, j): np.ascontiguousarray(A[:, i, j]) for i in range(3) for j in range(i, 3)}
-    n = len(A)
-    one, zero = np.ones(n), np.zeros(n)
-    v = {(i, j): (one.copy() if i == j else zero.copy()) for i in range(3) for j in range(3)}
+def _jacobi(a: dict, v: list, sweeps: int) -> None:
+    """In-place cyclic Jacobi on the symmetric entries a[(i, j)], i <= j; rotations go into v."""
 
-    def get(i, j):
-        return a[(i, j)] if i <= j else a[(j, i)]
-
-    def put(i, j, x):
-        a[(i, j) if i <= j else (j, i)] = x
+    def key(i, j):
+        return (i, j) if i <= j else (j, i)
 
     with np.errstate(over="ignore", divide="ignore", invalid="ignore"):
         for _ in range(sweeps):
-            for p, q, r in ((0, 1, 2), (0, 2, 1), (1, 2, 0)):
-                apq = get(p, q)
-                theta = (get(q, q) - get(p, p)) / (2.0 * apq)
+            for p, q, r in _PAIRS:
+                apq = a[(p, q)]
+                theta = (a[(q, q)] - a[(p, p)]) / (2.0 * apq)
                 t = np.sign(theta) / (np.abs(theta) + np.sqrt(theta * theta + 1.0))
-                t = np.where(theta == 0, 1.0, t)
-                t = np.where(np.isfinite(theta), t, 0.0)  # apq == 0: nothing to rotate
+                t[theta == 0] = 1.0
+                t[~np.isfinite(theta)] = 0.0  # apq == 0: nothing to rotate
                 c = 1.0 / np.sqrt(t * t + 1.0)
                 s = t * c
-                put(p, p, get(p, p) - t * apq)
-                put(q, q, get(q, q) + t * apq)
-                put(p, q, zero)
-                arp, arq = get(r, p), get(r, q)
-                put(r, p, c * arp - s * arq)
-                put(r, q, s * arp + c * arq)
+                a[(p, p)] = a[(p, p)] - t * apq
+                a[(q, q)] = a[(q, q)] + t * apq
+                a[(p, q)] = np.zeros_like(apq)
+                arp, arq = a[key(r, p)], a[key(r, q)]
+                a[key(r, p)] = c * arp - s * arq
+                a[key(r, q)] = s * arp + c * arq
                 for k in range(3):
-                    vp, vq = v[(k, p)], v[(k, q)]
-                    v[(k, p)] = c * vp - s * vq
-                    v[(k, q)] = s * vp + c * vq
+                    vp, vq = v[3 * k + p], v[3 * k + q]
+                    v[3 * k + p] = c * vp - s * vq
+                    v[3 * k + q] = s * vp + c * vq
+
+
+def sym_eig3(A: np.ndarray, sweeps: int = 5) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenvalues (n, 3), descending, and eigenvectors (n, 3, 3) (columns) of symmetric A."""
+    a = {(i, j): np.ascontiguousarray(A[:, i, j]) for i in range(3) for j in range(i, 3)}
+    n = len(A)
+    v = [np.ones(n) if i == j else np.zeros(n) for i in range(3) for j in range(3)]
+    _jacobi(a, v, sweeps)
     lam = np.stack([a[(0, 0)], a[(1, 1)], a[(2, 2)]], axis=1)
-    V = np.stack([np.stack([v[(i, j)] for j in range(3)], axis=1) for i in range(3)], axis=1)
+    V = np.stack(v, axis=1).reshape(n, 3, 3)
     order = np.argsort(-lam, axis=1)
-    lam = np.take_along_axis(lam, order, axis=1)
-    V = np.take_along_axis(V, order[:, None, :], axis=2)
-    return lam, V
+    return np.take_along_axis(lam, order, axis=1), np.take_along_axis(V, order[:, None, :], axis=2)
 
 
-def _unit(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    nrm = np.linalg.norm(x, axis=1)
-    return x / np.maximum(nrm, 1e-300)[:, None], nrm
+def _cross(a, b):
+    return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
-def closest_rotations(S: np.ndarray) -> np.ndarray:
-    """R (n, 3, 3) in SO(3) maximising tr(R^T S) for each S (n, 3, 3)."""
-    lam, V = sym_eig3(np.einsum("nki,nkj->nij", S, S))
-    v1, v2 = V[:, :, 0], V[:, :, 1]
-    v3 = np.cross(v1, v2)
-    B1 = np.einsum("nij,nj->ni", S, v1)
-    B2 = np.einsum("nij,nj->ni", S, v2)
-    u1, s1 = _unit(B1)
-    B2 = B2 - np.einsum("ni,ni->n", u1, B2)[:, None] * u1
-    u2, s2 = _unit(B2)
-    scale = np.maximum(s1, 1e-300)
-    rank1 = s2 <= 1e-12 * scale
+def _normalise(a):
+    nrm = np.sqrt(a[0] * a[0] + a[1] * a[1] + a[2] * a[2])
+    inv = 1.0 / np.maximum(nrm, 1e-300)
+    return [a[0] * inv, a[1] * inv, a[2] * inv], nrm
+
+
+CHUNK = 4096  # cache-sized blocks: temporaries stay in L2 instead of fresh pages
+
+
+def closest_rotations(S: np.ndarray, basis: np.ndarray | None = None, sweeps: int | None = None,
+                      return_basis: bool = False):
+    """R (n, 3, 3) in SO(3) maximising tr(R^T S) for each S (n, 3, 3).
+
+    ``basis`` (n, 3, 3), an orthonormal eigenbasis of a nearby S^T S (the previous call's, from
+    ``return_basis=True``), warm-starts the Jacobi sweeps: 2 sweeps then suffice (5 cold).
+    """
+    n = len(S)
+    R = np.empty((n, 3, 3))
+    B = np.empty((n, 3, 3)) if return_basis else None
+    for s0 in range(0, n, CHUNK):
+        sl = slice(s0, min(n, s0 + CHUNK))
+        out = _block(S[sl], None if basis is None else basis[sl], sweeps, return_basis)
+        if return_basis:
+            R[sl], B[sl] = out
+        else:
+            R[sl] = out
+    return (R, B) if return_basis else R
+
+
+def _block(S, basis, sweeps, return_basis):
+    n = len(S)
+    s = [np.ascontiguousarray(S[:, i, j]) for i in range(3) for j in range(3)]  # row-major SoA
+    # A = S^T S
+    a = {(i, j): s[i] * s[j] + s[3 + i] * s[3 + j] + s[6 + i] * s[6 + j] for i in range(3) for j in range(i, 3)}
+    if basis is not None:  # A <- B^T A B, then V = B V'
+        b = [np.ascontiguousarray(basis[:, i, j]) for i in range(3) for j in range(3)]
+
+        def A_(i, j):
+            return a[(i, j) if i <= j else (j, i)]
+
+        AB = [sum(A_(i, k) * b[3 * k + j] for k in range(3)) for i in range(3) for j in range(3)]
+        a = {(i, j): sum(b[3 * k + i] * AB[3 * k + j] for k in range(3)) for i in range(3) for j in range(i, 3)}
+    v = [np.ones(n) if i == j else np.zeros(n) for i in range(3) for j in range(3)]
+    _jacobi(a, v, sweeps if sweeps is not None else (2 if basis is not None else 5))
+    if basis is not None:
+        v = [sum(b[3 * i + k] * v[3 * k + j] for k in range(3)) for i in range(3) for j in range(3)]
+    lam = np.stack([a[(0, 0)], a[(1, 1)], a[(2, 2)]], axis=1)
+    order = np.argsort(-lam, axis=1)
+    # eigenvector columns of the two largest eigenvalues: v[3 * i + j] is component i of column j
+    v1 = [np.choose(order[:, 0], [v[3 * i], v[3 * i + 1], v[3 * i + 2]]) for i in range(3)]
+    v2 = [np.choose(order[:, 1], [v[3 * i], v[3 * i + 1], v[3 * i + 2]]) for i in range(3)]
+    v3 = _cross(v1, v2)
+    b1 = [s[3 * i] * v1[0] + s[3 * i + 1] * v1[1] + s[3 * i + 2] * v1[2] for i in range(3)]
+    b2 = [s[3 * i] * v2[0] + s[3 * i + 1] * v2[1] + s[3 * i + 2] * v2[2] for i in range(3)]
+    u1, s1 = _normalise(b1)
+    d = u1[0] * b2[0] + u1[1] * b2[1] + u1[2] * b2[2]
+    u2, s2 = _normalise([b2[i] - d * u1[i] for i in range(3)])
+    rank1 = s2 <= 1e-12 * np.maximum(s1, 1e-300)
     if np.any(rank1):  # any unit vector orthogonal to u1 completes the frame
-        a = np.where(np.abs(u1[rank1, :1]) < 0.6, [[1.0, 0, 0]], [[0, 1.0, 0]])
-        u2[rank1] = _unit(np.cross(u1[rank1], a))[0]
-    zero = s1 <= 1e-300
-    u3 = np.cross(u1, u2)
-    U = np.stack([u1, u2, u3], axis=2)
-    Vm = np.stack([v1, v2, v3], axis=2)
-    R = np.einsum("nik,njk->nij", U, Vm)
-    R[zero] = np.eye(3)
+        helper = np.where(np.abs(u1[0][rank1]) < 0.6, 0, 1)
+        e = [np.where(helper == 0, 1.0, 0.0), np.where(helper == 1, 1.0, 0.0), np.zeros(int(rank1.sum()))]
+        w, _ = _normalise(_cross([u1[i][rank1] for i in range(3)], e))
+        for i in range(3):
+            u2[i][rank1] = w[i]
+    u3 = _cross(u1, u2)
+    R = np.empty((n, 3, 3))
+    for i in range(3):
+        for j in range(3):
+            R[:, i, j] = u1[i] * v1[j] + u2[i] * v2[j] + u3[i] * v3[j]
+    R[s1 <= 1e-300] = np.eye(3)
+    if return_basis:
+        B = np.empty((n, 3, 3))
+        for i in range(3):
+            B[:, i, 0], B[:, i, 1], B[:, i, 2] = v1[i], v2[i], v3[i]
+        return R, B
     return R

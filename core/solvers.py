@@ -74,7 +74,7 @@ class SPDSolver:
             raise SolverError(f"unknown backend {backend!r}")
         self.factor_seconds = time.perf_counter() - t
 
-    def solve(self, B: np.ndarray, *, key: str | None = None, refine: int = 1) -> np.ndarray:
+    def solve(self, B: np.ndarray, *, key: str | None = None, refine: int = 0) -> np.ndarray:
         """A^-1 B for B (n,) or (n, k). ``key``, when given, must match the factorised key.
 
         ``refine`` steps of iterative refinement (x += A^-1 (B - A x), one more back-substitution

@@ -64,12 +64,11 @@ def resolve_objects(context) -> tuple[bpy.types.Object, bpy.types.Object]:
 def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True):
     """Read -> core.deform_to_curves -> shape key. Returns the core result."""
     me = mesh_obj.data
-    topo = mesh_io.topology_key(me)
+    V, F, topo = mesh_io.read_mesh(me)
     bound = feat_obj.data.get("crest_mesh_topology")
     if bound is not None and bound != topo:
         raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted (the topology "
                              "changed): run Extract Feature Lines again")
-    V, F = mesh_io.read_triangles(me)
     pts = curves_io.read_feature_points(feat_obj.data)
     res = deform_to_curves(
         V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],

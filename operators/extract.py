@@ -84,13 +84,13 @@ class MESH_OT_crestline_extract(bpy.types.Operator):
         if big:
             wm.progress_begin(0, 3)
         try:
-            V, F = mesh_io.read_triangles(me)
+            V, F, topo = mesh_io.read_mesh(me)
             if big:
                 wm.progress_update(1)
             res = extract_feature_lines(V, F, **{k: getattr(self, k) for k in OPTION_NAMES})
             if big:
                 wm.progress_update(2)
-            ob = feature_object.write_feature_object(context, obj, res.lines, mesh_io.topology_key(me))
+            ob = feature_object.write_feature_object(context, obj, res.lines, topo)
         except CrestlineError as ex:
             self.report({"ERROR"}, f"Crestline: {ex}")
             return {"CANCELLED"}

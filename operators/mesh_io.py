@@ -34,35 +34,62 @@ def require_mesh(obj: bpy.types.Object | None) -> bpy.types.Object:
     return obj
 
 
+def _attr_array(attrs, name: str, n: int, width: int, dtype, key: str):
+    """An attribute as a numpy array via foreach_get (a memcpy for generic attributes)."""
+    a = attrs.get(name)
+    if a is None:
+        return None
+    out = np.empty(n * width, dtype=dtype)
+    a.data.foreach_get(key, out)
+    return out
+
+
 def read_vertices(me: bpy.types.Mesh) -> np.ndarray:
     """(n, 3) float64 local vertex positions of the base mesh."""
-    co = np.empty(len(me.vertices) * 3, dtype=np.float32)
-    me.vertices.foreach_get("co", co)
+    n = len(me.vertices)
+    co = _attr_array(me.attributes, "position", n, 3, np.float32, "vector")
+    if co is None:
+        co = np.empty(n * 3, dtype=np.float32)
+        me.vertices.foreach_get("co", co)
     return co.reshape(-1, 3).astype(np.float64)
 
 
 def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
     """Corner vertices (L,) and corner counts (P,) of every polygon."""
-    lv = np.empty(len(me.loops), dtype=np.int32)
-    me.loops.foreach_get("vertex_index", lv)
-    tot = np.empty(len(me.polygons), dtype=np.int32)
-    me.polygons.foreach_get("loop_total", tot)
+    nl = len(me.loops)
+    lv = _attr_array(me.attributes, ".corner_vert", nl, 1, np.int32, "value")
+    if lv is None:  # older or future layouts: the (slower) loop API
+        lv = np.empty(nl, dtype=np.int32)
+        me.loops.foreach_get("vertex_index", lv)
+    start = np.empty(len(me.polygons), dtype=np.int32)
+    me.polygons.foreach_get("loop_start", start)
+    tot = np.diff(np.append(start, nl))
     return lv.astype(np.int64), tot.astype(np.int64)
+
+
+def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
+    h = zlib.crc32(lv.astype(np.int32).tobytes())
+    h = zlib.crc32(tot.astype(np.int32).tobytes(), h)
+    return f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
+
+
+def read_mesh(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray, str]:
+    """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read."""
+    lv, tot = read_polygons(me)
+    F, _ = triangulate_polygons(lv, tot)
+    return read_vertices(me), F, _topology_hash(me, lv, tot)
 
 
 def read_triangles(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
     """V (n, 3) and fan-triangulated F (m, 3) of the base mesh."""
-    lv, tot = read_polygons(me)
-    F, _ = triangulate_polygons(lv, tot)
-    return read_vertices(me), F
+    V, F, _ = read_mesh(me)
+    return V, F
 
 
 def topology_key(me: bpy.types.Mesh) -> str:
     """A short hash of the vertex count and polygon corners: changes when the topology changes."""
     lv, tot = read_polygons(me)
-    h = zlib.crc32(lv.astype(np.int32).tobytes())
-    h = zlib.crc32(tot.astype(np.int32).tobytes(), h)
-    return f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
+    return _topology_hash(me, lv, tot)
 
 
 def topology_modifiers(obj: bpy.types.Object) -> list[str]:

@@ -1,6 +1,7 @@
 """The README's demo: generate a sample mesh and run Crestline on it headless.
 
-Stages that exist so far: generate -> extract feature lines -> save out/demo.blend.
+Stages: generate -> extract feature lines -> move one ridge (a scale about its centre, as
+the S key would) -> deform (ARAP, shape key "Crestline") -> save out/demo.blend.
 Run through ``scripts/dev.sh demo`` (which sets up .venv first).
 """
 
@@ -10,6 +11,7 @@ import os
 import sys
 import tempfile
 import time
+from importlib import import_module
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -37,9 +39,31 @@ def sample_object(name: str = "Sample") -> bpy.types.Object:
     return ob
 
 
+def move_one_ridge(fo: bpy.types.Object, factor: float = 1.15) -> int:
+    """Scale the first ridge by ``factor`` about its centre, in the feature object's Edit Mode."""
+    cv = fo.data
+    kinds = np.empty(len(cv.curves), np.int8)
+    cv.attributes["crest_kind"].data.foreach_get("value", kinds)
+    offs = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    r = int(np.nonzero(kinds == 0)[0][0])
+    P = np.empty(len(cv.points) * 3, np.float32)
+    cv.attributes["position"].data.foreach_get("vector", P)
+    P = P.reshape(-1, 3)
+    sl = slice(offs[r], offs[r + 1])
+    c = P[sl].mean(0)
+    P[sl] = c + (P[sl] - c) * factor
+    bpy.context.view_layer.objects.active = fo
+    bpy.ops.object.mode_set(mode="EDIT")
+    cv.attributes["position"].data.foreach_set("vector", P.ravel())
+    cv.update_tag()
+    bpy.ops.object.mode_set(mode="OBJECT")
+    return sl.stop - sl.start
+
+
 def main() -> int:
     out = Path(sys.argv[1]) if len(sys.argv) > 1 else ROOT / "out" / "demo.blend"
-    enable_checkout_extension()
+    addon = enable_checkout_extension()
     bpy.ops.wm.read_homefile(use_empty=True)
     ob = sample_object()
     t = time.perf_counter()
@@ -49,13 +73,26 @@ def main() -> int:
     kinds = np.empty(len(fo.data.curves), dtype=np.int8)
     if len(kinds):
         fo.data.attributes["crest_kind"].data.foreach_get("value", kinds)
+    moved = move_one_ridge(fo)
+    # the operator's own body (mesh.crestline_deform runs exactly this), called directly so the
+    # demo can print the result's numbers
+    deform_op = import_module(addon + ".operators.deform")
+    bpy.context.view_layer.objects.active = ob
+    t = time.perf_counter()
+    res = deform_op.run(bpy.context, ob, fo, {"method": "arap", "handle_weight": 100.0, "hard": False,
+                                             "iterations": 20, "free_unmoved": False, "roi": 0.0,
+                                             "anchor_group": "crest_anchors"})
+    dt_deform = time.perf_counter() - t
     out.parent.mkdir(parents=True, exist_ok=True)
     bpy.ops.wm.save_as_mainfile(filepath=str(out))
     print("Crestline demo")
     print(f"  mesh        {ob.name}: {len(ob.data.vertices)} vertices, {len(ob.data.polygons)} faces")
     print(f"  extract     {int(np.sum(kinds == 0))} ridges, {int(np.sum(kinds == 1))} valleys, "
           f"{len(fo.data.points)} points in {dt:.2f} s")
-    print("  (deformation is not implemented yet: that stage is skipped, not faked)")
+    print(f"  edit        ridge 0 scaled x1.15 about its centre ({moved} points)")
+    print(f"  deform      ARAP, {res.iterations} iterations, max handle error {res.handle_error:.2e} "
+          f"({res.handle_error / res.h:.4f} h) in {dt_deform:.2f} s, backend {res.backend}")
+    print("  result      shape key 'Crestline' on the mesh (Basis untouched)")
     print(f"  saved       {out}")
     return 0
 
