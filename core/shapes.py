@@ -127,3 +127,71 @@ def random_rotation(seed: int = 0) -> np.ndarray:
         [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
         [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
     ])
+
+
+def capped_cylinder(n: int, radius: float = 1.0, height: float = 2.0, *, seed: int = 0):
+    """Closed cylinder x^2 + y^2 = r^2, |z| <= height / 2, with flat caps and sharp rims; about n
+    vertices, irregular (jittered periodic Delaunay on the side, jittered sunflower on the caps),
+    the rim circles shared by side and caps."""
+    rng = np.random.default_rng(seed)
+    area_side = 2 * np.pi * radius * height
+    area_cap = np.pi * radius**2
+    spacing = np.sqrt((area_side + 2 * area_cap) / n / 0.866)
+    nr = max(8, int(round(2 * np.pi * radius / spacing)))  # rim vertices
+    nz = max(2, int(round(height / spacing)))
+    th_rim = (np.arange(nr) + 0.3 * (rng.random(nr) - 0.5)) * 2 * np.pi / nr
+    # side: rows of jittered points between the rims, plus the two rims
+    rows = []
+    for k in range(1, nz):
+        th = (np.arange(nr) + 0.5 * (k % 2) + 0.3 * (rng.random(nr) - 0.5)) * 2 * np.pi / nr
+        z = -height / 2 + (k + 0.25 * (rng.random(nr) - 0.5)) * height / nz
+        rows.append(np.stack([th, z], 1))
+    bottom = np.stack([th_rim, np.full(nr, -height / 2)], 1)
+    top_th = th_rim + np.pi / nr
+    top = np.stack([top_th, np.full(nr, height / 2)], 1)
+    side = np.concatenate([bottom, top] + rows)
+    # Delaunay in (arc length, z), periodic in arc length; keep triangles inside the band
+    per = 2 * np.pi * radius
+    uv = np.stack([side[:, 0] % (2 * np.pi) * radius, side[:, 1]], 1)
+    P = np.concatenate([uv + [o, 0] for o in (-per, 0, per)])
+    T = Delaunay(P).simplices
+    cen = P[T].mean(1)
+    T = T[(cen[:, 0] >= 0) & (cen[:, 0] < per)] % len(side)
+    V_side = np.stack([radius * np.cos(side[:, 0]), radius * np.sin(side[:, 0]), side[:, 1]], 1)
+    Vs = [V_side]
+    Fs = [T]
+    off = len(side)
+    for rim_idx, rim_th, z, up in ((np.arange(nr), th_rim, -height / 2, False),
+                                   (np.arange(nr, 2 * nr), top_th, height / 2, True)):
+        m = max(1, int(area_cap / (0.866 * spacing**2)) - nr)
+        k = np.arange(m) + 0.5
+        rr = radius * np.sqrt(k / (m + 0.5 * nr)) * (1 - 0.5 / nr)
+        th = np.pi * (1 + 5**0.5) * np.arange(m)
+        inner = np.stack([rr * np.cos(th), rr * np.sin(th)], 1) + 0.2 * spacing * (rng.random((m, 2)) - 0.5)
+        inner = inner[np.linalg.norm(inner, axis=1) < radius - 0.5 * spacing]
+        rim = np.stack([radius * np.cos(rim_th), radius * np.sin(rim_th)], 1)
+        xy = np.concatenate([rim, inner])
+        Tc = Delaunay(xy).simplices
+        local = np.concatenate([rim_idx, off + np.arange(len(inner))])
+        Vs.append(np.column_stack([inner, np.full(len(inner), z)]))
+        Fs.append(local[Tc])
+        off += len(inner)
+    V = np.concatenate(Vs)
+    F = np.concatenate(Fs).astype(np.int64)
+    c = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    cen = V[F].mean(1)
+    outward = np.where(np.abs(cen[:, 2:3]) > height / 2 - 1e-9, [[0, 0, 1.0]] * np.sign(cen[:, 2:3]),
+                       np.column_stack([cen[:, :2], 0 * cen[:, 2]]))
+    flip = np.einsum("ij,ij->i", c, outward) < 0
+    F[flip] = F[flip][:, ::-1]
+    return V, F
+
+
+def capped_cylinder_distance(P: np.ndarray, radius: float = 1.0, height: float = 2.0) -> np.ndarray:
+    """Unsigned distance from points P (q, 3) to the surface of the capped cylinder."""
+    r = np.linalg.norm(P[:, :2], axis=1)
+    dr = r - radius
+    dz = np.abs(P[:, 2]) - height / 2
+    outside = np.sqrt(np.maximum(dr, 0) ** 2 + np.maximum(dz, 0) ** 2)
+    inside = np.minimum(np.maximum(dr, dz), 0)
+    return np.abs(outside + inside)

@@ -28,7 +28,7 @@ def extract_props(cls):
     ann.update(
         mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
                           description="Which extremality lines to extract"),
-        neighbours=IntProperty(name="Neighbourhood", default=40, min=24, max=400, soft_max=150,
+        neighbours=IntProperty(name="Neighbourhood", default=40, min=24, max=400, soft_max=250,
                                description="Vertices per local jet fit; raise it on noisy meshes"),
         smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=100,
                               description="Laplacian smoothing passes on the extremality (noisy meshes)"),

@@ -10,7 +10,7 @@ from core.errors import OptionError
 from core.mesh import prepare_mesh
 
 NO_FILTER = dict(min_strength=0, min_sharpness=0, min_length=0, min_mean_sharpness=0)
-NOISE_SETTINGS = dict(neighbours=100, smoothing=30)  # documented in the README
+NOISE_SETTINGS = dict(neighbours=200, smoothing=30)  # documented in the README
 
 
 def rotated_ellipsoid(n, seed=3):

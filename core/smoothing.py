@@ -1,0 +1,162 @@
+"""Feature-preserving smoothing: ridge-constrained Laplacian smoothing (Hu et al. 2014, §V).
+
+Least squares, per coordinate:
+
+    [ L      ]       [ Lambda W ]        L = I - D^-1 A (uniform), W = L V0,
+    [ Omega C] V  =  [ Omega c  ]        C: barycentric rows of the line points, c = C V0,
+    [ eps I  ]       [ eps V0   ]        eps: weak positional term (Nealen et al. 2006).
+
+Lambda is diagonal: each vertex touched by a line takes that line's lambda, the others the
+global one; Omega holds each line point's weight omega. With lambda = 0 every free vertex moves
+towards the centroid of its neighbours as far as the constraints allow (the paper's setting,
+with omega = 0.9 and eps = 0). ``iterations`` > 1 re-solves with W and V0 taken from the
+current shape: the matrix stays the same, so the factorisation is reused.
+
+Baselines (Hu et al., Table II): ``normal_shrink`` moves every vertex along its normal by the
+normal part of its umbrella vector; ``normal_shrink_fixed`` does so with the line vertices held;
+``laplacian`` is the system above without the line rows.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+
+from .binding import rows_matrix
+from .cache import DEFAULT_CACHE, FactorCache
+from .errors import OptionError
+from .laplacian import uniform_laplacian
+from .mesh import TriMesh, prepare_mesh
+from .solvers import SPDSolver, array_key
+
+__all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
+
+SMOOTH_METHODS = ("ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
+#: Hu et al. 2014, §V: omega = 0.9, lambda = 0, no positional term, one solve
+PAPER_PRESET = {"omega": 0.9, "lam": 0.0, "epsilon": 0.0, "iterations": 1}
+
+
+@dataclass
+class SmoothResult:
+    X: np.ndarray
+    factorised: bool
+    backend: str
+    factor_seconds: float
+    solve_seconds: float
+    iterations: int
+
+
+def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
+    """Per-vertex lambda: vertices of a line's constraint rows take that line's value."""
+    lv = np.full(n, float(lam))
+    if line_lambda is not None and len(idx):
+        per_point = np.asarray(line_lambda, float)[point_line]
+        rows = np.repeat(per_point, idx.shape[1])
+        used = (w != 0).ravel()
+        lv[idx.ravel()[used]] = rows[used]
+    return lv
+
+
+def _umbrella_shrink(mesh: TriMesh, X: np.ndarray, L: sp.csr_matrix, fixed: np.ndarray, step: float, n_it: int):
+    for _ in range(n_it):
+        N = TriMesh(**{**mesh.__dict__, "V": X}).vertex_normals()
+        d = -(L @ X)  # umbrella vector: centroid - x
+        move = step * np.einsum("ij,ij->i", d, N)[:, None] * N
+        move[fixed] = 0.0
+        X = X + move
+    return X
+
+
+def smooth_keeping_lines(
+    vertices,
+    faces,
+    *,
+    idx: np.ndarray,
+    w: np.ndarray,
+    point_line: np.ndarray | None = None,
+    method: str = "ridge",
+    omega: float = 1.0,
+    lam: float = 0.0,
+    epsilon: float = 1.0,
+    iterations: int = 10,
+    line_omega: np.ndarray | None = None,
+    line_lambda: np.ndarray | None = None,
+    cache: FactorCache | None = None,
+    backend: str = "auto",
+) -> SmoothResult:
+    """Smooth a mesh while its feature lines (constraint rows ``idx``, ``w``) hold.
+
+    Parameters
+    ----------
+    idx, w : (p, k) vertex indices and barycentric weights of the line points.
+    point_line : (p,) the line of every point (for ``line_omega`` / ``line_lambda``).
+    omega, lam : global constraint weight and detail-keeping factor (0: full smoothing,
+        1: keep the input).
+    epsilon : weak positional weight keeping the shape between lines (0 = the paper's system).
+        Each solve damps a Laplacian eigenmode of eigenvalue mu by eps^2 / (mu^2 + eps^2):
+        noise (mu ~ 1) halves per solve at eps = 1, the shape (mu << 1) stays.
+    iterations : number of solves, each from the previous result (same factorisation).
+        The defaults (omega 1, lambda 0, eps 1, 10 solves) denoise a scanned mesh without
+        shrinking it; ``PAPER_PRESET`` gives Hu et al.'s values.
+    line_omega, line_lambda : per-line overrides (NaN = use the global value).
+    """
+    if method not in SMOOTH_METHODS:
+        raise OptionError(f"method must be one of {', '.join(SMOOTH_METHODS)}, not {method!r}")
+    if not 0.0 <= lam <= 1.0:
+        raise OptionError(f"lambda = {lam} must be in [0, 1]")
+    if omega < 0 or epsilon < 0 or iterations < 1:
+        raise OptionError("omega and epsilon must be >= 0 and iterations >= 1")
+    cache = DEFAULT_CACHE if cache is None else cache
+    mesh = prepare_mesh(vertices, faces)
+    V0 = mesh.V
+    n = len(V0)
+    idx = np.asarray(idx, np.int64).reshape(len(idx), -1)
+    w = np.asarray(w, float).reshape(idx.shape)
+    point_line = np.zeros(len(idx), np.int64) if point_line is None else np.asarray(point_line, np.int64)
+    L = uniform_laplacian(n, mesh.E)
+    line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
+    t0 = time.perf_counter()
+    if method in ("normal_shrink", "normal_shrink_fixed"):
+        fixed = line_vertices if method == "normal_shrink_fixed" else np.zeros(0, np.int64)
+        X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)
+        return SmoothResult(X, False, "explicit", 0.0, time.perf_counter() - t0, iterations)
+    use_lines = method == "ridge" and len(idx) > 0 and omega > 0
+    om = np.full(len(idx), float(omega))
+    if line_omega is not None:
+        lo = np.asarray(line_omega, float)[point_line]
+        om = np.where(np.isnan(lo), om, lo)
+    lla = None
+    if line_lambda is not None:
+        lla = np.where(np.isnan(np.asarray(line_lambda, float)), lam, np.asarray(line_lambda, float))
+    lv = _line_vertex_lambda(n, idx, w, point_line, lla, lam) if use_lines else np.full(n, float(lam))
+    key = array_key("smooth", V0, mesh.F, idx if use_lines else 0, w if use_lines else 0,
+                    om if use_lines else 0, epsilon)
+    built = []
+
+    def build():
+        built.append(True)
+        A = (L.T @ L).tocsr()
+        if use_lines:
+            C = rows_matrix(idx, w, n)
+            A = A + C.T @ sp.diags(om**2) @ C
+        if epsilon > 0:
+            A = A + epsilon**2 * sp.identity(n, format="csr")
+        return SPDSolver(A, backend=backend, key=key)
+
+    solver = cache.get(key, build)
+    t1 = time.perf_counter()
+    C = rows_matrix(idx, w, n) if use_lines else None
+    c = C @ V0 if use_lines else None  # the lines hold their (input) positions
+    X = V0
+    for _ in range(iterations):
+        rhs = L.T @ (lv[:, None] * (L @ X))
+        if use_lines:
+            rhs = rhs + C.T @ ((om**2)[:, None] * c)
+        if epsilon > 0:
+            rhs = rhs + epsilon**2 * X
+        X = solver.solve(rhs, key=key)
+    return SmoothResult(X, bool(built), solver.backend, solver.factor_seconds if built else 0.0,
+                        time.perf_counter() - t1, iterations)

@@ -1,0 +1,110 @@
+"""Ridge-constrained smoothing against a noise-free analytic shape (Hu et al. 2014, §V)."""
+
+import numpy as np
+import pytest
+
+from core import extract_feature_lines, shapes
+from core.cache import FactorCache
+from core.errors import OptionError
+from core.mesh import prepare_mesh
+from core.smoothing import PAPER_PRESET, smooth_keeping_lines
+
+
+def volume(X, F):
+    return np.einsum("ij,ij->i", X[F[:, 0]], np.cross(X[F[:, 1]], X[F[:, 2]])).sum() / 6
+
+
+@pytest.fixture(scope="module")
+def noisy_cylinder():
+    V, F = shapes.capped_cylinder(12000)
+    m = prepare_mesh(V, F)
+    rng = np.random.default_rng(0)
+    Vn = V + m.vertex_normals() * rng.normal(scale=0.2 * m.h, size=len(V))[:, None]
+    res = extract_feature_lines(Vn, F, neighbours=200, smoothing=30)  # the noise settings
+    idx = np.concatenate([ln.edges for ln in res.lines])
+    t = np.concatenate([ln.t for ln in res.lines])
+    w = np.stack([1 - t, t], 1)
+    pl = np.repeat(np.arange(len(res.lines)), [len(ln.points) for ln in res.lines])
+    return V, Vn, F, m.h, idx, w, pl, res
+
+
+def line_points(X, idx, w):
+    return w[:, :1] * X[idx[:, 0]] + w[:, 1:] * X[idx[:, 1]]
+
+
+def test_rims_are_found_on_the_noisy_cylinder(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, res = noisy_cylinder
+    P = line_points(Vn, idx, w)
+    near_rim = np.abs(np.abs(P[:, 2]) - 1.0) < 3 * h
+    # most points are on the rims; the rest are noise crossings on the side, which is as
+    # degenerate as a torus (constant curvature along both line families)
+    assert near_rim.mean() > 0.6
+    # both rims are mostly covered (in 64 angular sectors)
+    for z in (-1.0, 1.0):
+        rim = P[np.abs(P[:, 2] - z) < 3 * h]
+        sectors = np.unique(((np.arctan2(rim[:, 1], rim[:, 0]) + np.pi) / (2 * np.pi) * 64).astype(int) % 64)
+        assert len(sectors) >= 0.8 * 64, len(sectors)
+
+
+def test_ridge_constrained_smoothing_denoises_and_keeps_the_lines(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
+    rms0 = np.sqrt(np.mean(shapes.capped_cylinder_distance(Vn) ** 2))
+    ridge = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl)
+    plain = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, method="laplacian")
+    assert ridge.iterations == plain.iterations
+    rms = np.sqrt(np.mean(shapes.capped_cylinder_distance(ridge.X) ** 2))
+    assert rms <= 0.5 * rms0, rms / rms0
+    move_ridge = np.linalg.norm(line_points(ridge.X, idx, w) - line_points(Vn, idx, w), axis=1).max()
+    move_plain = np.linalg.norm(line_points(plain.X, idx, w) - line_points(Vn, idx, w), axis=1).max()
+    assert move_ridge <= 0.5 * h < move_plain, (move_ridge / h, move_plain / h)
+    v0 = volume(Vn, F)
+    loss_ridge = (v0 - volume(ridge.X, F)) / v0
+    loss_plain = (v0 - volume(plain.X, F)) / v0
+    assert loss_ridge < loss_plain, (loss_ridge, loss_plain)
+
+
+def test_baselines_run_and_fixed_shrink_holds_line_vertices(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
+    fixed = smooth_keeping_lines(Vn, F, idx=idx, w=w, method="normal_shrink_fixed", iterations=3).X
+    free = smooth_keeping_lines(Vn, F, idx=idx, w=w, method="normal_shrink", iterations=3).X
+    lv = np.unique(idx)
+    assert np.array_equal(fixed[lv], Vn[lv])
+    assert np.abs(free[lv] - Vn[lv]).max() > 0.05 * h
+
+
+def test_lambda_one_returns_the_input(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
+    X = smooth_keeping_lines(Vn, F, idx=idx, w=w, lam=1.0, omega=0.9).X
+    assert np.abs(X - Vn).max() <= 1e-9 * np.abs(Vn).max()
+
+
+def test_per_line_lambda_changes_only_that_lines_neighbourhood(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, res = noisy_cylinder
+    k = int(np.argmax([ln.length for ln in res.lines]))
+    base = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3).X
+    lam = np.full(len(res.lines), np.nan)
+    lam[k] = 1.0  # keep that line's neighbourhood as it is
+    alt = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3, line_lambda=lam).X
+    diff = np.linalg.norm(alt - base, axis=1)
+    P = res.lines[k].points
+    d = np.min(np.linalg.norm(Vn[:, None, :] - P[None, ::4, :], axis=2), axis=1)
+    assert diff[d < 2 * h].max() > 0.05 * h  # near the line: measurably different
+    assert diff[d > 10 * h].max() < 0.01 * diff[d < 2 * h].max()  # far away: unchanged
+
+
+def test_paper_preset_and_cache(noisy_cylinder):
+    V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
+    cache = FactorCache()
+    a = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, **PAPER_PRESET)
+    b = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, **{**PAPER_PRESET, "lam": 0.5})
+    assert a.factorised and not b.factorised  # lambda only changes the right-hand side
+    move = np.linalg.norm(line_points(a.X, idx, w) - line_points(Vn, idx, w), axis=1)
+    assert np.median(move) < 0.5 * h  # omega = 0.9 holds the lines softly
+
+
+def test_bad_options_raise():
+    V, F = shapes.ellipsoid(300)
+    with pytest.raises(OptionError, match="lambda"):
+        smooth_keeping_lines(V, F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)), lam=2.0)
+    with pytest.raises(OptionError, match="method"):
+        smooth_keeping_lines(V, F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)), method="blur")
