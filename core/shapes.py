@@ -161,8 +161,7 @@ def capped_cylinder(n: int, radius: float = 1.0, height: float = 2.0, *, seed: i
     Vs = [V_side]
     Fs = [T]
     off = len(side)
-    for rim_idx, rim_th, z, up in ((np.arange(nr), th_rim, -height / 2, False),
-                                   (np.arange(nr, 2 * nr), top_th, height / 2, True)):
+    for rim_idx, rim_th, z in ((np.arange(nr), th_rim, -height / 2), (np.arange(nr, 2 * nr), top_th, height / 2)):
         m = max(1, int(area_cap / (0.866 * spacing**2)) - nr)
         k = np.arange(m) + 0.5
         rr = radius * np.sqrt(k / (m + 0.5 * nr)) * (1 - 0.5 / nr)
