@@ -2,20 +2,22 @@
 
 import bpy
 
-from . import deform, extract
+from . import deform, extract, smooth
 
-_classes = (*extract.classes, *deform.classes)
+_classes = (*extract.classes, *deform.classes, *smooth.classes)
 
 
 def menu_object(self, context):
     self.layout.separator()
     self.layout.operator(extract.MESH_OT_crestline_extract.bl_idname, icon="IPO_EASE_IN_OUT")
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
+    self.layout.operator(smooth.MESH_OT_crestline_smooth.bl_idname, icon="MOD_SMOOTH")
 
 
 def menu_curves(self, context):
     self.layout.separator()
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
+    self.layout.operator(smooth.CURVES_OT_crestline_set_smooth_weights.bl_idname, icon="MOD_SMOOTH")
 
 
 def register() -> None:

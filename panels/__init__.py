@@ -2,10 +2,11 @@
 
 import bpy
 
-from ..operators import deform
+from ..operators import deform, smooth
 from ..operators.extract import OPTION_NAMES, extract_props
 
 
+@smooth.smooth_props
 @deform.deform_props
 @extract_props
 class CrestlineSettings(bpy.types.PropertyGroup):
@@ -62,7 +63,31 @@ class VIEW3D_PT_crestline_deform(bpy.types.Panel):
         row.prop(s, "live", toggle=True, icon="PLAY" if not s.live else "PAUSE")
 
 
-classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform)
+class VIEW3D_PT_crestline_smooth(bpy.types.Panel):
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Crestline"
+    bl_label = "Smooth"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        layout.use_property_split = True
+        layout.use_property_decorate = False
+        s = context.scene.crestline
+        for k in smooth.OPTION_NAMES:
+            layout.prop(s, k)
+        op = layout.operator("mesh.crestline_smooth", icon="MOD_SMOOTH")
+        for k in smooth.OPTION_NAMES:
+            setattr(op, k, getattr(s, k))
+        ob = context.active_object
+        if ob is not None and ob.type == "CURVES" and ob.mode == "EDIT":
+            box = layout.box()
+            box.label(text="Selected lines")
+            box.operator("curves.crestline_set_smooth_weights")
+
+
+classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform, VIEW3D_PT_crestline_smooth)
 
 
 def register() -> None:

@@ -1,0 +1,176 @@
+"""mesh.crestline_smooth: smooth the mesh while its feature lines hold (shape key
+"Crestline Smooth"), and curves.crestline_set_smooth_weights for per-line weights."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
+
+import time
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.curve_constraints import constraints_from_curves
+from ..core.smoothing import PAPER_PRESET, smooth_keeping_lines
+from . import curves_io, mesh_io, shape_keys
+from .deform import resolve_objects
+
+SHAPE_KEY = "Crestline Smooth"
+WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
+METHOD_ITEMS = [
+    ("ridge", "Keep Feature Lines", "Laplacian smoothing with the feature lines as soft constraints (Hu et al.)"),
+    ("laplacian", "Plain Laplacian", "Baseline: the same smoothing without the line constraints"),
+    ("normal_shrink", "Normal Shrink", "Baseline: move every vertex along its normal"),
+    ("normal_shrink_fixed", "Normal Shrink, Lines Fixed", "Baseline: normal shrink with line vertices held"),
+]
+OPTION_NAMES = ("smooth_method", "smooth_omega", "smooth_lambda", "smooth_epsilon", "smooth_iterations",
+                "smooth_lines", "paper_preset")
+
+
+def smooth_props(cls):
+    ann = dict(cls.__dict__.get("__annotations__", {}))
+    ann.update(
+        smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="ridge"),
+        smooth_omega=FloatProperty(name="Line Weight", default=1.0, min=0.0, soft_max=10.0,
+                                   description="Weight of the feature-line constraints (omega)"),
+        smooth_lambda=FloatProperty(name="Detail", default=0.0, min=0.0, max=1.0,
+                                    description="Detail kept (lambda): 0 smooths fully, 1 keeps the input"),
+        smooth_epsilon=FloatProperty(name="Shape Keeping", default=1.0, min=0.0, soft_max=10.0,
+                                     description="Weak pull of every vertex to its position (keeps the shape "
+                                                 "between lines; 0 = the paper's system)"),
+        smooth_iterations=IntProperty(name="Iterations", default=10, min=1, max=200,
+                                      description="Solves, each from the previous result"),
+        smooth_lines=EnumProperty(name="Lines", default="all", items=[
+            ("all", "All Lines", "Every curve of the feature object constrains"),
+            ("selected", "Selected Lines", "Only the selected curves of the feature object constrain")]),
+        paper_preset=BoolProperty(name="Paper Preset", default=False,
+                                  description="Hu et al.'s values: line weight 0.9, detail 0, no shape "
+                                              "keeping, one solve"),
+    )
+    cls.__annotations__ = ann
+    return cls
+
+
+def curve_float(cv, name: str) -> np.ndarray | None:
+    a = cv.attributes.get(name)
+    if a is None or a.domain != "CURVE":
+        return None
+    out = np.empty(len(cv.curves), np.float32)
+    a.data.foreach_get("value", out)
+    return out.astype(np.float64)
+
+
+def selected_curves(cv) -> np.ndarray:
+    """(c,) bool: curves with a selected point (or selected themselves)."""
+    sel = cv.attributes.get(".selection")
+    nc = len(cv.curves)
+    if sel is None:
+        return np.zeros(nc, dtype=bool)
+    if sel.domain == "CURVE":
+        out = np.empty(nc, dtype=bool)
+        sel.data.foreach_get("value", out)
+        return out
+    pts = np.empty(len(cv.points), dtype=bool)
+    sel.data.foreach_get("value", pts)
+    offs = np.empty(nc + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    return np.add.reduceat(pts, offs[:-1]) > 0 if len(pts) else np.zeros(nc, dtype=bool)
+
+
+@smooth_props
+class MESH_OT_crestline_smooth(bpy.types.Operator):
+    """Smooth the mesh while keeping its feature lines (result in shape key "Crestline Smooth")"""
+
+    bl_idname = "mesh.crestline_smooth"
+    bl_label = "Smooth Keeping Features"
+    bl_options = {"REGISTER", "UNDO"}
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def invoke(self, context, event):
+        s = getattr(context.scene, "crestline", None)
+        if s is not None:
+            for k in OPTION_NAMES:
+                if not self.properties.is_property_set(k):
+                    setattr(self, k, getattr(s, k))
+        return self.execute(context)
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            mesh_obj, fo = resolve_objects(context)
+            me = mesh_obj.data
+            V, F, topo = mesh_io.read_mesh(me)
+            if fo.data.get("crest_mesh_topology", topo) != topo:
+                raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted: "
+                                     "run Extract Feature Lines again")
+            pts = curves_io.read_feature_points(fo.data)
+            cur = pts["curve_of_point"]
+            use = np.ones(len(fo.data.curves), dtype=bool)
+            if self.smooth_lines == "selected":
+                use = selected_curves(fo.data)
+                if not use.any():
+                    raise CrestlineError("no curve of the feature object is selected (Lines: Selected)")
+            keep = use[cur]
+            h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
+            cc = constraints_from_curves(V, F, pts["position"][keep], pts["position"][keep], pts["edges"][keep],
+                                         pts["t"][keep], cur[keep], h=h)
+            opts = dict(omega=self.smooth_omega, lam=self.smooth_lambda, epsilon=self.smooth_epsilon,
+                        iterations=self.smooth_iterations)
+            if self.paper_preset:
+                opts.update(PAPER_PRESET)
+            # per-line weights (NaN where unset)
+            line_w, line_l = curve_float(fo.data, WEIGHT_ATTR), curve_float(fo.data, LAMBDA_ATTR)
+            res = smooth_keeping_lines(
+                V, F, idx=cc.idx, w=cc.w, point_line=cur[keep], method=self.smooth_method,
+                line_omega=line_w, line_lambda=line_l, **opts)
+            shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        self.report({"INFO"}, f"{mesh_obj.name}: smoothed with {int(keep.sum())} line points, "
+                    f"{res.iterations} solves in {time.perf_counter() - t0:.2f} s ({res.backend})")
+        return {"FINISHED"}
+
+
+class CURVES_OT_crestline_set_smooth_weights(bpy.types.Operator):
+    """Set the smoothing weight and detail of the selected feature curves"""
+
+    bl_idname = "curves.crestline_set_smooth_weights"
+    bl_label = "Set Line Smoothing Weights"
+    bl_options = {"REGISTER", "UNDO"}
+
+    weight: FloatProperty(name="Line Weight", default=1.0, min=0.0, soft_max=10.0,
+                          description="omega of the selected lines")
+    detail: FloatProperty(name="Detail", default=0.0, min=0.0, max=1.0, description="lambda of the selected lines")
+    clear: BoolProperty(name="Clear", default=False, description="Return the selected lines to the global values")
+
+    @classmethod
+    def poll(cls, context):
+        ob = context.active_object
+        return ob is not None and ob.type == "CURVES"
+
+    def execute(self, context):
+        cv = context.active_object.data
+        sel = selected_curves(cv)
+        if not sel.any():
+            self.report({"ERROR"}, "Select points of the curves to weight first (Edit Mode)")
+            return {"CANCELLED"}
+        for name, value in ((WEIGHT_ATTR, self.weight), (LAMBDA_ATTR, self.detail)):
+            a = cv.attributes.get(name)
+            vals = np.full(len(cv.curves), np.nan, np.float32)  # NaN: this line uses the global value
+            if a is None:
+                a = cv.attributes.new(name, "FLOAT", "CURVE")
+            else:
+                a.data.foreach_get("value", vals)
+            vals[sel] = np.nan if self.clear else value
+            a.data.foreach_set("value", vals)
+        cv.update_tag()
+        self.report({"INFO"}, f"{int(sel.sum())} lines weighted")
+        return {"FINISHED"}
+
+
+classes = (MESH_OT_crestline_smooth, CURVES_OT_crestline_set_smooth_weights)

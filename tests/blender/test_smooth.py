@@ -1,0 +1,78 @@
+"""mesh.crestline_smooth headless on a shared mesh with noise, undo, per-line weights."""
+
+import bpy
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from helpers import curve_attr, mesh_object
+
+from core.mesh import prepare_mesh
+from core.meshfile import read_mesh
+
+MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
+FANDISK = MESHES / "libigl_fandisk.off"
+
+
+def key(ob, name):
+    kb = ob.data.shape_keys.key_blocks[name]
+    co = np.empty(len(kb.data) * 3, np.float32)
+    kb.data.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+@pytest.fixture
+def noisy_fandisk():
+    if not FANDISK.exists():
+        pytest.skip("../shared/meshes is not present")
+    V, faces = read_mesh(FANDISK)
+    m = prepare_mesh(V, faces)
+    rng = np.random.default_rng(0)
+    Vn = V + m.vertex_normals() * rng.normal(scale=0.2 * m.h, size=len(V))[:, None]
+    ob = mesh_object("Fandisk", Vn, np.array(faces))
+    assert bpy.ops.mesh.crestline_extract(neighbours=200, smoothing=30) == {"FINISHED"}
+    return ob, bpy.data.objects["Fandisk Features"], Vn, m.h
+
+
+def test_smooth_operator_writes_shape_key_and_undo_restores(noisy_fandisk):
+    ob, fo, Vn, h = noisy_fandisk
+    bpy.context.view_layer.objects.active = ob
+    bpy.ops.ed.undo_push(message="before smoothing")
+    assert bpy.ops.mesh.crestline_smooth("EXEC_DEFAULT", True) == {"FINISHED"}
+    X = key(ob, "Crestline Smooth")
+    assert np.allclose(key(ob, "Basis"), Vn, atol=1e-6)  # the user's mesh is untouched
+    # smoother: the mean umbrella length drops
+    E = np.array([e.vertices[:] for e in ob.data.edges])
+    def rough(P):
+        d = np.zeros_like(P)
+        np.add.at(d, E[:, 0], P[E[:, 1]] - P[E[:, 0]])
+        np.add.at(d, E[:, 1], P[E[:, 0]] - P[E[:, 1]])
+        deg = np.bincount(E.ravel(), minlength=len(P))[:, None]
+        return np.linalg.norm(d / deg, axis=1).mean()
+    assert rough(X) < 0.7 * rough(Vn)
+    bpy.ops.ed.undo()
+    assert bpy.data.objects["Fandisk"].data.shape_keys is None
+
+
+def test_selected_lines_and_per_line_weights(noisy_fandisk):
+    ob, fo, Vn, h = noisy_fandisk
+    bpy.context.view_layer.objects.active = ob
+    with pytest.raises(RuntimeError, match="no curve of the feature object is selected"):
+        bpy.ops.mesh.crestline_smooth(smooth_lines="selected")
+    bpy.context.view_layer.objects.active = fo
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.curves.select_all(action="DESELECT")
+    cv = fo.data
+    offs = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    sel = np.zeros(len(cv.points), bool)
+    sel[offs[0]:offs[1]] = True
+    cv.attributes[".selection"].data.foreach_set("value", sel)
+    assert bpy.ops.curves.crestline_set_smooth_weights(weight=5.0, detail=1.0) == {"FINISHED"}
+    w = curve_attr(cv, "crest_smooth_weight")
+    lam = curve_attr(cv, "crest_smooth_lambda")
+    assert w[0] == 5.0 and lam[0] == 1.0 and np.all(np.isnan(w[1:]))
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_smooth(smooth_lines="selected") == {"FINISHED"}
