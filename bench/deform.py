@@ -96,7 +96,6 @@ def time_modifier(ob, anchors, handle, d, repeats):
     ok = True
     for k in range(repeats):
         empty.location = d * (k + 1) / repeats
-        last = d * (k + 1) / repeats
         t = time.perf_counter()
         bpy.context.view_layer.update()
         ev = ob.evaluated_get(bpy.context.evaluated_depsgraph_get())
@@ -107,10 +106,13 @@ def time_modifier(ob, anchors, handle, d, repeats):
         ev.to_mesh_clear()
     rest = np.empty(len(ob.data.vertices) * 3, np.float32)
     ob.data.vertices.foreach_get("co", rest)
-    moved = (co.reshape(-1, 3)[handle] - rest.reshape(-1, 3)[handle]).mean(0)
-    # a failed solve ("The system did not find a solution") leaves the mesh as the hook made it:
-    # the anchors then do not hold, or nothing moves; check the handle followed the hook
-    ok = bool(np.all(np.isfinite(co)) and ld.is_bind and np.allclose(moved, last, atol=1e-3 * np.abs(d).max()))
+    disp = np.linalg.norm(co.reshape(-1, 3) - rest.reshape(-1, 3), axis=1)
+    free = np.ones(len(disp), dtype=bool)
+    free[anchors] = free[handle] = False
+    # a failed solve ("The system did not find a solution") leaves only the hooked vertices moved:
+    # the modifier worked when the free vertices followed the handle
+    moved = float(disp[free].max())
+    ok = bool(np.all(np.isfinite(co)) and ld.is_bind and moved > 1e-2 * np.abs(d).max())
     bpy.data.objects.remove(empty)
     return bind, float(np.median(ts)), ok, moved
 

@@ -24,10 +24,11 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.sparse as sp
+import scipy.sparse.linalg as spla
 
 from .binding import rows_matrix
 from .cache import DEFAULT_CACHE, FactorCache
-from .errors import OptionError
+from .errors import OptionError, SolverError, StaleFactorizationError
 from .laplacian import uniform_laplacian
 from .mesh import TriMesh, prepare_mesh
 from .solvers import SPDSolver, array_key
@@ -60,6 +61,29 @@ def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
     return lv
 
 
+class _CG:
+    """Jacobi-preconditioned CG on a well-conditioned SPD matrix (no factorisation)."""
+
+    backend = "cg"
+
+    def __init__(self, A: sp.csr_matrix, key: str):
+        t = time.perf_counter()
+        self.A, self.key = A, key
+        d = A.diagonal()
+        self.M = spla.LinearOperator(A.shape, matvec=lambda x: x / d, dtype=np.float64)
+        self.factor_seconds = time.perf_counter() - t
+
+    def solve(self, B: np.ndarray, *, key: str, x0: np.ndarray) -> np.ndarray:
+        if key != self.key:
+            raise StaleFactorizationError("the cached CG system belongs to a different mesh or weights")
+        X = np.empty_like(B)
+        for c in range(B.shape[1]):
+            X[:, c], info = spla.cg(self.A, B[:, c], x0=x0[:, c], rtol=1e-10, atol=0.0, maxiter=2000, M=self.M)
+            if info != 0:
+                raise SolverError(f"conjugate gradients did not converge ({info}); use solver='direct'")
+        return X
+
+
 def _umbrella_shrink(mesh: TriMesh, X: np.ndarray, L: sp.csr_matrix, fixed: np.ndarray, step: float, n_it: int):
     for _ in range(n_it):
         N = TriMesh(**{**mesh.__dict__, "V": X}).vertex_normals()
@@ -86,6 +110,7 @@ def smooth_keeping_lines(
     line_lambda: np.ndarray | None = None,
     cache: FactorCache | None = None,
     backend: str = "auto",
+    solver: str = "auto",
 ) -> SmoothResult:
     """Smooth a mesh while its feature lines (constraint rows ``idx``, ``w``) hold.
 
@@ -102,6 +127,11 @@ def smooth_keeping_lines(
         The defaults (omega 1, lambda 0, eps 1, 10 solves) denoise a scanned mesh without
         shrinking it; ``PAPER_PRESET`` gives Hu et al.'s values.
     line_omega, line_lambda : per-line overrides (NaN = use the global value).
+    solver : "direct" (cached sparse Cholesky), "cg" (Jacobi-preconditioned conjugate gradients
+        warm-started from the current shape, 1e-10 relative residual) or "auto": CG when
+        eps >= 0.25, where the system's condition number is bounded by about
+        (4 + max omega^2 + eps^2) / eps^2 and CG needs a few dozen matrix products, no
+        factorisation; direct otherwise (eps = 0, the paper's system, is ill-conditioned).
     """
     if method not in SMOOTH_METHODS:
         raise OptionError(f"method must be one of {', '.join(SMOOTH_METHODS)}, not {method!r}")
@@ -109,6 +139,10 @@ def smooth_keeping_lines(
         raise OptionError(f"lambda = {lam} must be in [0, 1]")
     if omega < 0 or epsilon < 0 or iterations < 1:
         raise OptionError("omega and epsilon must be >= 0 and iterations >= 1")
+    if solver not in ("auto", "direct", "cg"):
+        raise OptionError(f"solver must be auto, direct or cg, not {solver!r}")
+    if solver == "auto":
+        solver = "cg" if epsilon >= 0.25 else "direct"
     cache = DEFAULT_CACHE if cache is None else cache
     mesh = prepare_mesh(vertices, faces)
     V0 = mesh.V
@@ -132,7 +166,7 @@ def smooth_keeping_lines(
     if line_lambda is not None:
         lla = np.where(np.isnan(np.asarray(line_lambda, float)), lam, np.asarray(line_lambda, float))
     lv = _line_vertex_lambda(n, idx, w, point_line, lla, lam) if use_lines else np.full(n, float(lam))
-    key = array_key("smooth", V0, mesh.F, idx if use_lines else 0, w if use_lines else 0,
+    key = array_key("smooth", solver, V0, mesh.F, idx if use_lines else 0, w if use_lines else 0,
                     om if use_lines else 0, epsilon)
     built = []
 
@@ -144,9 +178,10 @@ def smooth_keeping_lines(
             A = A + C.T @ sp.diags(om**2) @ C
         if epsilon > 0:
             A = A + epsilon**2 * sp.identity(n, format="csr")
-        return SPDSolver(A, backend=backend, key=key)
+        A = A.tocsr()
+        return SPDSolver(A, backend=backend, key=key) if solver == "direct" else _CG(A.tocsr(), key)
 
-    solver = cache.get(key, build)
+    sol = cache.get(key, build)
     t1 = time.perf_counter()
     C = rows_matrix(idx, w, n) if use_lines else None
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
@@ -157,6 +192,6 @@ def smooth_keeping_lines(
             rhs = rhs + C.T @ ((om**2)[:, None] * c)
         if epsilon > 0:
             rhs = rhs + epsilon**2 * X
-        X = solver.solve(rhs, key=key)
-    return SmoothResult(X, bool(built), solver.backend, solver.factor_seconds if built else 0.0,
+        X = sol.solve(rhs, key=key, x0=X) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+    return SmoothResult(X, bool(built), sol.backend, sol.factor_seconds if built else 0.0,
                         time.perf_counter() - t1, iterations)

@@ -262,3 +262,21 @@ def test_unbound_points_are_projected_and_pull_the_surface():
                          method="laplacian_cotan", omega=100.0)
     assert any("projected onto the surface" in w for w in r.warnings)
     assert r.n_handles == 1 and r.handle_error < 0.01
+
+
+def test_region_of_interest_anchors_and_free_unmoved_lines():
+    V, F, res, pos, edges, t, cur = two_bumps()
+    ring = next(i for i, ln in enumerate(res.lines) if ln.kind == "valley" and ln.points[:, 0].mean() > 0)
+    moved = pos.copy()
+    moved[cur == ring] += [0.0, 0.0, 0.1]
+    kw = dict(position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur, cache=FactorCache())
+    r = deform_to_curves(V, F, roi_distance=6.0, **kw)
+    d = np.min(np.linalg.norm(V[:, None, :] - pos[cur == ring][None, ::3, :], axis=2), axis=1)
+    far = d > 6.5 * res.h
+    assert far.any() and np.array_equal(r.X[far], V[far])  # outside the region: pinned exactly
+    assert np.abs(r.X[d < 2 * res.h, 2] - V[d < 2 * res.h, 2]).max() > 0.05
+    anchors = np.nonzero(V[:, 0] < -1.2)[0]
+    r = deform_to_curves(V, F, anchors=anchors, method="laplacian_cotan", **kw)
+    assert np.array_equal(r.X[anchors], V[anchors])
+    r = deform_to_curves(V, F, free_unmoved_lines=True, method="laplacian_cotan", **kw)
+    assert r.n_anchors == 0 and r.n_handles == int(np.sum(cur == ring))
