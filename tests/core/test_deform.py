@@ -271,8 +271,9 @@ def test_region_of_interest_anchors_and_free_unmoved_lines():
     moved[cur == ring] += [0.0, 0.0, 0.1]
     kw = dict(position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur, cache=FactorCache())
     r = deform_to_curves(V, F, roi_distance=6.0, **kw)
-    d = np.min(np.linalg.norm(V[:, None, :] - pos[cur == ring][None, ::3, :], axis=2), axis=1)
-    far = d > 6.5 * res.h
+    centres = np.concatenate([pos[cur == ring], moved[cur == ring]])
+    d = np.min(np.linalg.norm(V[:, None, :] - centres[None, :, :], axis=2), axis=1)
+    far = d > 6.0 * res.h
     assert far.any() and np.array_equal(r.X[far], V[far])  # outside the region: pinned exactly
     assert np.abs(r.X[d < 2 * res.h, 2] - V[d < 2 * res.h, 2]).max() > 0.05
     anchors = np.nonzero(V[:, 0] < -1.2)[0]
