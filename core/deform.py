@@ -211,10 +211,10 @@ def _optimal_rotations(V, X, IJ, w):
 class ARAPDeformer(_Base):
     """As-rigid-as-possible deformation (see the module docstring).
 
-    Per iteration: covariances S_i = sum_j w_ij x_ij v_ij^T (edge gathers + one sparse
-    product), closest rotations warm-started from the previous eigenbases, the right-hand side
-    b_i = 1/2 [R_i (L V)_i + (W R)_i v_i - (W (R v))_i] (two sparse products, no per-edge 3 x 3
-    gathers; W the weight adjacency, coordinates centred for precision), one back-substitution.
+    Per iteration: covariances S_i = sum_j w_ij x_ij v_ij^T and the right-hand side
+    b_i = 1/2 sum_j w_ij (R_i + R_j) v_ij as three precomputed sparse (n, n) products each (no
+    per-edge 3 x 3 gathers), closest rotations warm-started from the previous eigenbases, one
+    back-substitution.
     """
 
     def __init__(self, sysd: DeformSystem, *, hard: bool = False, backend: str = "auto"):
@@ -226,14 +226,21 @@ class ARAPDeformer(_Base):
                           shape=(n, n)).tocsr()
         L = (sp.diags(np.asarray(W.sum(1)).ravel()) - W).tocsr()
         super().__init__(sysd, L, normal=False, backend=backend, hard=hard)
-        k = len(self.IJ)
-        e = np.arange(k)
-        # vertex-edge incidence: S_i and S_j both receive w x_ij v_ij^T
-        self.inc = sp.csr_matrix((np.ones(2 * k), (np.concatenate([i, j]), np.concatenate([e, e]))), shape=(n, k))
         self.W = W
         self.Vc = V - V.mean(axis=0)
-        self.LV = L @ self.Vc
         self.ev = np.take(V, i, axis=0) - np.take(V, j, axis=0)
+        # Per rest-edge-vector component b, with c_ij = w_ij (v_i - v_j)_b over directed pairs:
+        #   S_i[:, b] = sum_j c_ij (x_i - x_j)          -> S[:, :, b] = M_b @ X
+        #   b_i = 1/2 sum_j w_ij (R_i + R_j) v_ij       -> b = 1/2 sum_b N_b @ R[:, :, b]
+        # with M_b = diag(sum_j c_ij) - C_b and N_b = diag(sum_j c_ij) + C_b (C_b: the c_ij).
+        rows, cols = np.concatenate([i, j]), np.concatenate([j, i])
+        self.M, self.N = [], []
+        for b in range(3):
+            cij = np.concatenate([self.wij * self.ev[:, b], -self.wij * self.ev[:, b]])
+            Cb = sp.csr_matrix((cij, (rows, cols)), shape=(n, n))
+            dg = sp.diags(np.asarray(Cb.sum(axis=1)).ravel())
+            self.M.append((dg - Cb).tocsr())
+            self.N.append((dg + Cb).tocsr())
         self.c0 = 0.5 * float(np.sum(self.wij * np.einsum("ij,ij->i", self.ev, self.ev)))
         self.last: np.ndarray | None = None
         self._basis: np.ndarray | None = None
@@ -251,10 +258,11 @@ class ARAPDeformer(_Base):
         return (self.s.V - pc) @ R.T + qc
 
     def covariances(self, X: np.ndarray) -> np.ndarray:
-        i, j = self.IJ[:, 0], self.IJ[:, 1]
-        wex = (np.take(X, i, axis=0) - np.take(X, j, axis=0)) * self.wij[:, None]
-        P = (wex[:, :, None] * self.ev[:, None, :]).reshape(-1, 9)
-        return (self.inc @ P).reshape(-1, 3, 3)
+        """S_i = sum_j w_ij (x_i - x_j)(v_i - v_j)^T (n, 3, 3): three sparse products."""
+        S = np.empty((self.n, 3, 3))
+        for b in range(3):
+            S[:, :, b] = self.M[b] @ X
+        return S
 
     def rotations(self, X: np.ndarray, *, warm: bool = False) -> np.ndarray:
         S = self.covariances(X)
@@ -262,11 +270,11 @@ class ARAPDeformer(_Base):
         return R
 
     def _rhs_full(self, R: np.ndarray) -> np.ndarray:
-        n = self.n
-        R9 = R.reshape(n, 9)
-        WR = (self.W @ R9).reshape(n, 3, 3)
-        Rv = np.einsum("nab,nb->na", R, self.Vc)
-        return 0.5 * (np.einsum("nab,nb->na", R, self.LV) + np.einsum("nab,nb->na", WR, self.Vc) - self.W @ Rv)
+        """b_i = 1/2 sum_j w_ij (R_i + R_j)(v_i - v_j) (n, 3): three sparse products."""
+        b = self.N[0] @ np.ascontiguousarray(R[:, :, 0])
+        b += self.N[1] @ np.ascontiguousarray(R[:, :, 1])
+        b += self.N[2] @ np.ascontiguousarray(R[:, :, 2])
+        return 0.5 * b
 
     def _rhs(self, R: np.ndarray) -> np.ndarray:
         bU = self._rhs_full(R)[self.U]
