@@ -28,7 +28,7 @@ from scipy.sparse import csgraph
 from .binding import rows_matrix
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
-from .rotations import closest_rotations
+from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 from .solvers import SPDSolver, array_key
 
 __all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "arap_energy", "WEIGHTS"]
@@ -243,7 +243,7 @@ class ARAPDeformer(_Base):
             self.N.append((dg + Cb).tocsr())
         self.c0 = 0.5 * float(np.sum(self.wij * np.einsum("ij,ij->i", self.ev, self.ev)))
         self.last: np.ndarray | None = None
-        self._basis: np.ndarray | None = None
+        self._q: np.ndarray | None = None  # quaternions of the last rotations (warm starts)
         self.energies: list[float] = []
 
     def rigid_guess(self, targets: np.ndarray) -> np.ndarray:
@@ -265,8 +265,15 @@ class ARAPDeformer(_Base):
         return S
 
     def rotations(self, X: np.ndarray, *, warm: bool = False) -> np.ndarray:
+        """Local step. Cold: exact closest rotations (Jacobi). Warm: three power iterations of
+        Horn's quaternion matrix from the previous rotations, which never lowers tr(R^T S) (so
+        the energy never rises) and converges to the exact rotations over the iterations."""
         S = self.covariances(X)
-        R, self._basis = closest_rotations(S, basis=self._basis if warm else None, return_basis=True)
+        if warm and self._q is not None:
+            R, self._q = improve_rotations(S, self._q, steps=3)
+            return R
+        R = closest_rotations(S)
+        self._q = rotations_to_quaternions(R)
         return R
 
     def _rhs_full(self, R: np.ndarray) -> np.ndarray:
@@ -305,7 +312,7 @@ class ARAPDeformer(_Base):
         self.energies = []
         prev = None
         for it in range(max(1, iterations)):
-            R = self.rotations(X, warm=it > 0 or (warm and self._basis is not None))
+            R = self.rotations(X, warm=it > 0 or (warm and self._q is not None))
             X = self._assemble(self._solve_with(self._rhs(R), targets, tol=1e-12, max_iter=200))
             if record or tol > 0:
                 e = self.energy(X, self.rotations(X, warm=True), targets) if record else self.energy(X, R, targets)

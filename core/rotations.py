@@ -139,3 +139,86 @@ def _block(S, basis, sweeps, return_basis):
             B[:, i, 0], B[:, i, 1], B[:, i, 2] = v1[i], v2[i], v3[i]
         return R, B
     return R
+
+
+def rotations_to_quaternions(R: np.ndarray) -> np.ndarray:
+    """Unit quaternions (n, 4) = (w, x, y, z) of rotations R (n, 3, 3) (Shepperd's method)."""
+    m = R
+    tr = m[:, 0, 0] + m[:, 1, 1] + m[:, 2, 2]
+    cand = np.stack([tr, m[:, 0, 0], m[:, 1, 1], m[:, 2, 2]], axis=1)
+    k = np.argmax(cand, axis=1)
+    q = np.empty((len(R), 4))
+    for case in range(4):
+        s_ = k == case
+        if not np.any(s_):
+            continue
+        a = m[s_]
+        if case == 0:
+            t = np.sqrt(1.0 + a[:, 0, 0] + a[:, 1, 1] + a[:, 2, 2]) * 2
+            q[s_] = np.stack([0.25 * t, (a[:, 2, 1] - a[:, 1, 2]) / t, (a[:, 0, 2] - a[:, 2, 0]) / t,
+                              (a[:, 1, 0] - a[:, 0, 1]) / t], 1)
+        elif case == 1:
+            t = np.sqrt(1.0 + a[:, 0, 0] - a[:, 1, 1] - a[:, 2, 2]) * 2
+            q[s_] = np.stack([(a[:, 2, 1] - a[:, 1, 2]) / t, 0.25 * t, (a[:, 0, 1] + a[:, 1, 0]) / t,
+                              (a[:, 0, 2] + a[:, 2, 0]) / t], 1)
+        elif case == 2:
+            t = np.sqrt(1.0 - a[:, 0, 0] + a[:, 1, 1] - a[:, 2, 2]) * 2
+            q[s_] = np.stack([(a[:, 0, 2] - a[:, 2, 0]) / t, (a[:, 0, 1] + a[:, 1, 0]) / t, 0.25 * t,
+                              (a[:, 1, 2] + a[:, 2, 1]) / t], 1)
+        else:
+            t = np.sqrt(1.0 - a[:, 0, 0] - a[:, 1, 1] + a[:, 2, 2]) * 2
+            q[s_] = np.stack([(a[:, 1, 0] - a[:, 0, 1]) / t, (a[:, 0, 2] + a[:, 2, 0]) / t,
+                              (a[:, 1, 2] + a[:, 2, 1]) / t, 0.25 * t], 1)
+    return q / np.linalg.norm(q, axis=1, keepdims=True)
+
+
+def improve_rotations(S: np.ndarray, q: np.ndarray, steps: int = 3) -> tuple[np.ndarray, np.ndarray]:
+    """Warm-started local step: ``steps`` power iterations on Horn's (1987) 4 x 4 matrix N(S),
+    shifted to be positive semi-definite, from the quaternions q (n, 4) of the previous rotations.
+
+    The Rayleigh quotient q^T N q = tr(R^T S) never decreases under a power iteration of a PSD
+    matrix, so the ARAP energy never increases through this step; repeated over iterations it
+    converges to the exact closest rotation. Returns (R (n, 3, 3), q (n, 4)).
+    """
+    n = len(S)
+    R = np.empty((n, 3, 3))
+    Q = np.empty((n, 4))
+    for s0 in range(0, n, CHUNK):
+        sl = slice(s0, min(n, s0 + CHUNK))
+        R[sl], Q[sl] = _improve_block(S[sl], q[sl], steps)
+    return R, Q
+
+
+def _improve_block(S, q, steps):
+    # M = S^T: Horn's correlation sum_j v_j x_j^T for S = sum_j x_j v_j^T
+    s = [np.ascontiguousarray(S[:, i, j]) for i in range(3) for j in range(3)]
+    xx, xy, xz, yx, yy, yz, zx, zy, zz = s[0], s[3], s[6], s[1], s[4], s[7], s[2], s[5], s[8]
+    n00 = xx + yy + zz
+    n01 = yz - zy
+    n02 = zx - xz
+    n03 = xy - yx
+    n11 = xx - yy - zz
+    n12 = xy + yx
+    n13 = zx + xz
+    n22 = -xx + yy - zz
+    n23 = yz + zy
+    n33 = -xx - yy + zz
+    shift = np.sqrt(3.0 * sum(v * v for v in s))  # >= |every eigenvalue of N|
+    n00, n11, n22, n33 = n00 + shift, n11 + shift, n22 + shift, n33 + shift
+    w, x, y, z = (np.ascontiguousarray(q[:, k]) for k in range(4))
+    for _ in range(steps):
+        w, x, y, z = (n00 * w + n01 * x + n02 * y + n03 * z, n01 * w + n11 * x + n12 * y + n13 * z,
+                      n02 * w + n12 * x + n22 * y + n23 * z, n03 * w + n13 * x + n23 * y + n33 * z)
+        inv = 1.0 / np.maximum(np.sqrt(w * w + x * x + y * y + z * z), 1e-300)
+        w, x, y, z = w * inv, x * inv, y * inv, z * inv
+    R = np.empty((len(S), 3, 3))
+    R[:, 0, 0] = 1 - 2 * (y * y + z * z)
+    R[:, 0, 1] = 2 * (x * y - z * w)
+    R[:, 0, 2] = 2 * (x * z + y * w)
+    R[:, 1, 0] = 2 * (x * y + z * w)
+    R[:, 1, 1] = 1 - 2 * (x * x + z * z)
+    R[:, 1, 2] = 2 * (y * z - x * w)
+    R[:, 2, 0] = 2 * (x * z - y * w)
+    R[:, 2, 1] = 2 * (y * z + x * w)
+    R[:, 2, 2] = 1 - 2 * (x * x + y * y)
+    return R, np.stack([w, x, y, z], axis=1)
