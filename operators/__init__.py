@@ -2,9 +2,9 @@
 
 import bpy
 
-from . import deform, extract, smooth
+from . import deform, extract, regions_lines, smooth
 
-_classes = (*extract.classes, *deform.classes, *smooth.classes)
+_classes = (*extract.classes, *deform.classes, *smooth.classes, *regions_lines.classes)
 
 
 def menu_object(self, context):
@@ -12,12 +12,17 @@ def menu_object(self, context):
     self.layout.operator(extract.MESH_OT_crestline_extract.bl_idname, icon="IPO_EASE_IN_OUT")
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
     self.layout.operator(smooth.MESH_OT_crestline_smooth.bl_idname, icon="MOD_SMOOTH")
+    self.layout.operator(regions_lines.MESH_OT_crestline_segment.bl_idname, icon="FACE_MAPS")
+    if context.mode == "EDIT_MESH":
+        self.layout.operator(regions_lines.MESH_OT_crestline_select_region.bl_idname)
 
 
 def menu_curves(self, context):
     self.layout.separator()
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
     self.layout.operator(smooth.CURVES_OT_crestline_set_smooth_weights.bl_idname, icon="MOD_SMOOTH")
+    for op in regions_lines.ADJUSTMENTS:
+        self.layout.operator(op.bl_idname)
 
 
 def register() -> None:

@@ -1,0 +1,84 @@
+"""Segmentation and line adjustments, headless."""
+
+import bpy
+
+import numpy as np
+import pytest
+from helpers import curve_attr, mesh_object
+
+from core import shapes
+
+
+@pytest.fixture
+def bumps():
+    V, F = shapes.gaussian_bump(6000, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
+    ob = mesh_object("Bumps", V, F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    return ob, bpy.data.objects["Bumps Features"], V, F
+
+
+def regions(ob):
+    a = ob.data.attributes["crest_region"]
+    r = np.empty(len(ob.data.polygons), np.int32)
+    a.data.foreach_get("value", r)
+    return r
+
+
+def test_segment_and_select_region(bumps):
+    ob, fo, V, F = bumps
+    assert bpy.ops.mesh.crestline_segment() == {"FINISHED"}
+    r = regions(ob)
+    cen = V[F].mean(1)
+    inside_right = np.linalg.norm(cen[:, :2] - [0.7, 0], axis=1) < 0.2
+    inside_left = np.linalg.norm(cen[:, :2] - [-0.7, 0], axis=1) < 0.2
+    outside = np.linalg.norm(cen[:, :2], axis=1) > 1.4
+    assert len(set(r[inside_right])) == 1 and len(set(r[inside_left])) == 1
+    assert r[inside_right][0] != r[inside_left][0] != r[outside][0]
+    # select one face inside the right bump, then its whole region
+    import bmesh
+
+    f0 = int(np.nonzero(inside_right)[0][0])
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_all(action="DESELECT")
+    bm = bmesh.from_edit_mesh(ob.data)
+    bm.faces.ensure_lookup_table()
+    bm.faces[f0].select_set(True)
+    bmesh.update_edit_mesh(ob.data)
+    assert bpy.ops.mesh.crestline_select_region() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    got = np.empty(len(F), bool)
+    ob.data.polygons.foreach_get("select", got)
+    assert np.array_equal(got, r == r[inside_right][0])
+
+
+def test_select_region_needs_segmentation(bumps):
+    ob, fo, V, F = bumps
+    with pytest.raises(RuntimeError, match="Segment by Feature Lines first"):
+        bpy.ops.mesh.crestline_select_region(region=0)
+
+
+@pytest.mark.parametrize("op", ["straighten", "planarize", "circularize", "smooth_line"])
+def test_line_adjustments_move_the_curve_and_deform(bumps, op):
+    ob, fo, V, F = bumps
+    kinds = curve_attr(fo.data, "crest_kind", dtype=np.int8)
+    c = int(np.nonzero(kinds == 1)[0][0])  # a valley ring
+    bpy.context.view_layer.objects.active = fo
+    if op == "straighten":
+        with pytest.raises(RuntimeError, match="closed line cannot be straightened"):
+            getattr(bpy.ops.curves, f"crestline_{op}")(curve_index=c)
+        return
+    before = curve_attr(fo.data, "position", 3).copy()
+    assert getattr(bpy.ops.curves, f"crestline_{op}")(curve_index=c) == {"FINISHED"}
+    after = curve_attr(fo.data, "position", 3)
+    offs = np.empty(len(fo.data.curves) + 1, np.int32)
+    fo.data.curve_offset_data.foreach_get("value", offs)
+    sl = slice(offs[c], offs[c + 1])
+    assert np.abs(after[sl] - before[sl]).max() > 0  # this curve changed
+    mask = np.ones(len(before), bool)
+    mask[sl] = False
+    assert np.array_equal(after[mask], before[mask])  # the others did not
+    if op == "planarize":
+        P = after[sl].astype(float)
+        n = np.linalg.svd(P - P.mean(0))[2][-1]
+        assert np.abs((P - P.mean(0)) @ n).max() < 1e-5
+    assert "Crestline" in ob.data.shape_keys.key_blocks
