@@ -1,0 +1,227 @@
+"""Curvature-domain optimisation (Eigensatz, Sumner & Pauly 2008; Zhou et al. 2011, eq. 4-7).
+
+    E(X) = k_pc E_pc + k_conf E_conf / h^2
+
+* E_pc = sum_v w_v A_v [(k1_v - a_v)^2 + (k2_v - b_v)^2] with the smooth tensor curvatures of
+  curvature_tensor.py; targets (a, b) come from the same estimator on the mesh before the edit.
+* E_conf = sum_T (E_D,T - A'_T): the Dirichlet energy of the map from the reference triangles
+  (cotangent weights of the reference) minus the deformed area; >= 0, zero exactly when every
+  triangle is a similarity of its reference (conformal), so unedited parts cost nothing.
+* Positional constraints are hard pins: pinned vertices are removed from the unknowns.
+
+Solver: L-BFGS (two-loop recursion) whose initial inverse Hessian is one fixed sparse SPD
+matrix B = k_pc L M^-1 L + k_conf L / h^2 + mass (cotangent L and lumped M of the reference),
+factorised once per solve; a backtracking Armijo line search that rejects any step flipping a
+triangle. Returns the shape and diagnostics, including the reaction force the pins absorb
+(large values flag constraints in conflict with the targets).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+
+from .curvature_tensor import CurvatureTopology, curvature_energy, tensor_curvatures
+from .errors import OptionError, SolverError
+from .laplacian import cotangent_laplacian
+from .mesh import face_normals_areas
+from .solvers import SPDSolver
+
+__all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
+
+PRECOND_CONF = 1.0  # weight of the conformal Laplacian in the L-BFGS initial Hessian
+
+
+@dataclass
+class OptimizeResult:
+    X: np.ndarray
+    converged: bool
+    cancelled: bool
+    iterations: int
+    energies: list[float]
+    times: list[float]
+    foldovers: int
+    worst_angle_deg: float
+    pin_force: np.ndarray  # (n,) |dE/dx| at pinned vertices (0 elsewhere)
+    factor_seconds: float
+    message: str = ""
+    diagnostics: dict = field(default_factory=dict)
+
+
+def target_curvatures(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(k1, k2) of the tensor estimator on X: the baseline every target is derived from."""
+    topo = CurvatureTopology.build(F, len(X))
+    k1, k2, _ = tensor_curvatures(X, topo)
+    return k1, k2
+
+
+def _min_angles(X, F):
+    P = X[F]
+    ang = []
+    for k in range(3):
+        u = P[:, (k + 1) % 3] - P[:, k]
+        v = P[:, (k + 2) % 3] - P[:, k]
+        c = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1), 1e-300)
+        ang.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
+    return np.min(np.stack(ang, 1), axis=1)
+
+
+def optimize_curvature(
+    X0: np.ndarray,
+    F: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    *,
+    weight: np.ndarray | None = None,
+    pinned: np.ndarray | None = None,
+    reference: np.ndarray | None = None,
+    k_pc: float = 1.0,
+    k_conf: float = 100.0,
+    max_iterations: int = 200,
+    tol: float = 1e-10,
+    memory: int = 10,
+    smooth_energy: bool = False,
+    progress: Callable[[int, float], bool | None] | None = None,
+) -> OptimizeResult:
+    """Minimise E over the unpinned vertices, starting from X0 (see the module docstring).
+
+    ``weight`` (n,) selects the vertices with curvature targets (default all). ``reference``
+    is the shape whose triangles the conformal term preserves (default X0). ``progress(it, E)``
+    is called every iteration; returning True cancels (the start shape is then returned).
+    """
+    X0 = np.asarray(X0, float)
+    F = np.asarray(F, np.int64)
+    n = len(X0)
+    if k_pc < 0 or k_conf < 0:
+        raise OptionError("energy weights must be >= 0")
+    w = np.ones(n) if weight is None else np.asarray(weight, float)
+    ref = X0 if reference is None else np.asarray(reference, float)
+    pin = np.zeros(n, dtype=bool)
+    if pinned is not None:
+        pin[np.asarray(pinned, np.int64)] = True
+    free = np.nonzero(~pin)[0]
+    if len(free) == 0:
+        raise OptionError("every vertex is pinned: nothing to optimise")
+    topo = CurvatureTopology.build(F, n)
+    Lr = cotangent_laplacian(ref, F)
+    _, Aref = face_normals_areas(ref, F)
+    h2 = float(np.mean(np.sum((ref[F[:, 0]] - ref[F[:, 1]]) ** 2, axis=1)))
+
+    def energy(X):
+        Epc, Gpc = curvature_energy(X, topo, a, b, w, smooth=smooth_energy)
+        LX = Lr @ X
+        ED = 0.5 * float(np.sum(X * LX))
+        m = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
+        mlen = np.linalg.norm(m, axis=1)
+        Ec = ED - 0.5 * float(mlen.sum())
+        # gradient of the deformed area: d|m|/2 = mu . dm / 2
+        gm = 0.5 * m / np.maximum(mlen, 1e-300)[:, None]
+        GA = np.zeros_like(X)
+        aa = X[F[:, 1]] - X[F[:, 0]]
+        bb = X[F[:, 2]] - X[F[:, 0]]
+        ga, gb = np.cross(bb, gm), np.cross(gm, aa)
+        for k, g in ((1, ga), (2, gb), (0, -(ga + gb))):
+            for c in range(3):
+                GA[:, c] += np.bincount(F[:, k], g[:, c], minlength=n)
+        E = k_pc * Epc + k_conf * Ec / h2
+        G = k_pc * Gpc + k_conf * (LX - GA) / h2
+        return E, G
+
+    # preconditioner on the free vertices
+    t = time.perf_counter()
+    Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
+    Minv = sp.diags(1.0 / np.maximum(Mv, 1e-300))
+    B = (k_pc * (Lr @ Minv @ Lr) + PRECOND_CONF * (k_conf / h2) * Lr
+         + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)).tocsr()
+    Bff = B[free][:, free].tocsr()
+    try:
+        pre = SPDSolver(Bff)
+    except SolverError:  # a free part with no pinned neighbour: regularise more
+        Bff = Bff + sp.identity(len(free)) * 1e-6 * float(np.abs(Bff.diagonal()).mean())
+        pre = SPDSolver(Bff)
+    fac = time.perf_counter() - t
+
+    X = X0.copy()
+    E, G = energy(X)
+    g = G[free]
+    S, Yh, rho = [], [], []
+    gamma = 1.0
+    energies, times = [E], [0.0]
+    t0 = time.perf_counter()
+    converged = cancelled = False
+    msg = ""
+    n0 = face_normals_areas(X, F)[0]
+    it = 0
+    for it in range(1, max_iterations + 1):
+        # two-loop recursion with H0 = B^-1
+        qv = g.copy()
+        alphas = []
+        for s_, y_, r_ in zip(reversed(S), reversed(Yh), reversed(rho), strict=True):
+            al = r_ * np.sum(s_ * qv)
+            alphas.append(al)
+            qv -= al * y_
+        r = gamma * pre.solve(qv)
+        for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
+            be = r_ * np.sum(y_ * r)
+            r += (al - be) * s_
+        d = -r
+        slope = float(np.sum(g * d))
+        if slope >= 0:  # not a descent direction: restart from the preconditioned gradient
+            S, Yh, rho = [], [], []
+            d = -gamma * pre.solve(g)
+            slope = float(np.sum(g * d))
+        step = 1.0
+        accepted = False
+        for _ in range(30):
+            Xn = X.copy()
+            Xn[free] += step * d
+            nn = face_normals_areas(Xn, F)[0]
+            if np.all(np.einsum("ij,ij->i", nn, n0) > 0):
+                En, Gn = energy(Xn)
+                if np.isfinite(En) and En <= E + 1e-4 * step * slope:
+                    accepted = True
+                    break
+            step *= 0.5
+        if not accepted:
+            msg = "stalled: the line search found no decrease without folding a triangle"
+            break
+        gn = Gn[free]
+        s_, y_ = Xn[free] - X[free], gn - g
+        sy = float(np.sum(s_ * y_))
+        if sy > 1e-300:
+            # scale H0 = gamma B^-1 to the observed curvature (Nocedal & Wright, eq. 7.20)
+            gamma = sy / max(float(np.sum(y_ * pre.solve(y_))), 1e-300)
+            S.append(s_)
+            Yh.append(y_)
+            rho.append(1.0 / sy)
+            if len(S) > memory:
+                S.pop(0)
+                Yh.pop(0)
+                rho.pop(0)
+        dE = E - En
+        X, E, G, g, n0 = Xn, En, Gn, gn, nn
+        energies.append(E)
+        times.append(time.perf_counter() - t0)
+        if progress is not None and progress(it, E):
+            cancelled = True
+            X = X0.copy()
+            msg = "cancelled: the original shape is kept"
+            break
+        if dE <= tol * max(energies[0], 1e-300):
+            converged = True
+            msg = "converged"
+            break
+    else:
+        msg = f"stopped after {max_iterations} iterations"
+    Nf = face_normals_areas(X, F)[0]
+    Nref = face_normals_areas(ref, F)[0]
+    fold = int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0))
+    pin_force = np.zeros(n)
+    pin_force[pin] = np.linalg.norm(G[pin], axis=1)
+    return OptimizeResult(X=X, converged=converged, cancelled=cancelled, iterations=it, energies=energies,
+                          times=times, foldovers=fold, worst_angle_deg=float(_min_angles(X, F).min()),
+                          pin_force=pin_force, factor_seconds=fac, message=msg)

@@ -1,0 +1,63 @@
+"""The curvature-optimisation engine (work in progress for the curvature-editing issue):
+exact gradients, scale behaviour, and a sphere grown by halving its curvatures."""
+
+import numpy as np
+import pytest
+
+from core import shapes
+from core.curvature_opt import optimize_curvature, target_curvatures
+from core.curvature_tensor import CurvatureTopology, curvature_energy, tensor_curvatures
+
+
+@pytest.mark.parametrize("smooth", [False, True])
+def test_curvature_energy_gradient_matches_finite_differences(smooth):
+    V, F = shapes.ellipsoid(500)
+    topo = CurvatureTopology.build(F, len(V))
+    rng = np.random.default_rng(0)
+    X = V + 0.01 * rng.normal(size=V.shape)
+    a, b, w = np.full(len(X), 2.0), np.full(len(X), 0.5), rng.random(len(X))
+    E, G = curvature_energy(X, topo, a, b, w, smooth=smooth)
+    h = 1e-5
+    for v in rng.choice(len(X), 6, replace=False):
+        for c in range(3):
+            D = np.zeros_like(X)
+            D[v, c] = 1.0
+            fd = (curvature_energy(X + h * D, topo, a, b, w, smooth=smooth)[0]
+                  - curvature_energy(X - h * D, topo, a, b, w, smooth=smooth)[0]) / (2 * h)
+            assert abs(fd - G[v, c]) <= 1e-5 * max(abs(fd), 1e-3), (v, c, fd, G[v, c])
+
+
+def test_tensor_curvatures_of_a_sphere_and_their_scaling():
+    V, F = shapes.ellipsoid(4000, 1.0, 1.0, 1.0)
+    topo = CurvatureTopology.build(F, len(V))
+    k1, k2, A = tensor_curvatures(V, topo)
+    # the one-ring estimator is noisy per vertex on an irregular mesh, unbiased on average
+    assert abs(np.mean(0.5 * (k1 + k2)) - 1.0) < 0.01 and np.median(np.abs(k1 - 1)) < 0.15
+    assert abs(A.sum() - 4 * np.pi) < 0.01 * 4 * np.pi
+    j1, j2, _ = tensor_curvatures(2.0 * V, topo)
+    assert np.allclose(j1, 0.5 * k1, rtol=1e-12) and np.allclose(j2, 0.5 * k2, rtol=1e-12)
+
+
+def test_unedited_targets_cost_nothing_and_nothing_moves():
+    V, F = shapes.ellipsoid(1500)
+    k1, k2 = target_curvatures(V, F)
+    r = optimize_curvature(V, F, k1, k2, pinned=[0], max_iterations=5)
+    assert r.energies[0] < 1e-8 and np.abs(r.X - V).max() < 1e-9
+
+
+def test_sphere_grows_when_its_curvatures_are_halved():
+    V, F = shapes.ellipsoid(2500, 1.0, 1.0, 1.0)
+    k1, k2 = target_curvatures(V, F)
+    r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], max_iterations=150)
+    R = np.linalg.norm(r.X - r.X.mean(0), axis=1)
+    assert r.energies[-1] <= 1e-3 * r.energies[0]
+    assert abs(R.mean() - 2.0) < 0.02 and R.std() < 1e-3  # a sphere of radius ~2
+    assert r.foldovers == 0 and r.worst_angle_deg > 0.9 * np.degrees(np.arccos(1))  # no fold
+    assert r.pin_force[0] >= 0 and np.all(r.pin_force[1:] == 0)
+
+
+def test_cancel_keeps_the_original_shape():
+    V, F = shapes.ellipsoid(1500, 1.0, 1.0, 1.0)
+    k1, k2 = target_curvatures(V, F)
+    r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], progress=lambda it, E: it >= 3)
+    assert r.cancelled and np.array_equal(r.X, V)
