@@ -45,13 +45,15 @@ def test_unedited_targets_cost_nothing_and_nothing_moves():
     assert r.energies[0] < 1e-8 and np.abs(r.X - V).max() < 1e-9
 
 
-def test_sphere_grows_when_its_curvatures_are_halved():
-    V, F = shapes.ellipsoid(2500, 1.0, 1.0, 1.0)
+def test_sphere_grows_to_radius_two_when_its_curvatures_are_halved():
+    """Acceptance: targets kappa = 1/2 (the estimator's values halved), one vertex pinned
+    (with it the translation; the centroid is measured): radius 2 within 1e-3."""
+    V, F = shapes.ellipsoid(5000, 1.0, 1.0, 1.0)
     k1, k2 = target_curvatures(V, F)
-    r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], max_iterations=150)
+    r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], max_iterations=300)
     R = np.linalg.norm(r.X - r.X.mean(0), axis=1)
-    assert r.energies[-1] <= 1e-3 * r.energies[0]
-    assert abs(R.mean() - 2.0) < 0.02 and R.std() < 1e-3  # a sphere of radius ~2
+    assert r.converged, r.message
+    assert abs(R.mean() - 2.0) < 1e-3 and R.std() < 1e-3
     assert r.foldovers == 0 and r.worst_angle_deg > 0.9 * np.degrees(np.arccos(1))  # no fold
     assert r.pin_force[0] >= 0 and np.all(r.pin_force[1:] == 0)
 

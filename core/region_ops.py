@@ -1,0 +1,80 @@
+"""Curvature edits of a region bounded by feature lines (Zhou et al. 2011, §3.2).
+
+The region's interior vertices are the unknowns; everything else, the enclosing lines' edge
+vertices included, is pinned, so the rest of the mesh stays untouched. Targets come from the
+tensor estimator on the current shape: flatten (0, 0), scale (s k1, s k2), invert
+(-k2, -k1): convex <-> concave, with kmax' = -kmin.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
+from .errors import CrestlineError, OptionError
+
+__all__ = ["REGION_OPS", "region_targets", "edit_region"]
+
+REGION_OPS = ("flatten", "scale", "invert")
+
+
+def region_targets(k1: np.ndarray, k2: np.ndarray, op: str, s: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+    """Target (kmax, kmin) from the current ones; kmax >= kmin is kept."""
+    if op == "flatten":
+        return np.zeros_like(k1), np.zeros_like(k2)
+    if op == "scale":
+        if s == 0:
+            raise OptionError("scale factor 0 flattens: use flatten")
+        a, b = s * k1, s * k2
+        return np.maximum(a, b), np.minimum(a, b)
+    if op == "invert":
+        return -k2, -k1
+    raise OptionError(f"op must be one of {', '.join(REGION_OPS)}, not {op!r}")
+
+
+def _rings_from(F: np.ndarray, n: int, seeds: np.ndarray, rings: int) -> np.ndarray:
+    """(n,) bool: vertices within ``rings`` edge hops of the seed vertices."""
+    import scipy.sparse as sp
+
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
+    A = ((A + A.T) > 0).astype(float)
+    mark = seeds.astype(float)
+    for _ in range(rings):
+        mark = mark + A @ mark
+    return mark > 0
+
+
+def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int], op: str, *,
+                s: float = 1.0, reference: np.ndarray | None = None, band: int = 1, k_conf: float = 0.1,
+                **options) -> OptimizeResult:
+    """Change the curvature of the faces labelled ``region`` (an int or a list) and optimise.
+
+    ``face_region`` (m,) labels triangles (core.segmentation.segment_by_lines). Vertices all of
+    whose faces lie in the region are free; the others are pinned. The targets apply to the
+    region's vertices more than ``band`` rings from its border: the band lets the surface turn
+    at the enclosing line (an inverted bump meets its rim in a crease), which a curvature target
+    there would forbid. ``k_conf`` defaults lower than the engine's: with the border pinned, a
+    stiffer conformal term keeps an inverted bump ~10 % shallower than its mirror image.
+    """
+    X = np.asarray(X, float)
+    F = np.asarray(F, np.int64)
+    regions = np.atleast_1d(region)
+    inside = np.isin(face_region, regions)
+    if not inside.any():
+        raise CrestlineError(f"region {regions.tolist()} has no faces")
+    n = len(X)
+    touches_out = np.zeros(n, dtype=bool)
+    touches_out[F[~inside].ravel()] = True
+    in_region = np.zeros(n, dtype=bool)
+    in_region[F[inside].ravel()] = True
+    free = in_region & ~touches_out
+    if not free.any():
+        raise CrestlineError("the region has no interior vertex to move")
+    k1, k2 = target_curvatures(X, F)
+    a, b = region_targets(k1, k2, op, s)
+    weight = (in_region & ~_rings_from(F, n, ~free, band)).astype(float) if band > 0 else in_region.astype(float)
+    a = np.where(in_region, a, k1)
+    b = np.where(in_region, b, k2)
+    return optimize_curvature(X, F, a, b, weight=weight, pinned=np.nonzero(~free)[0], reference=reference,
+                              k_conf=k_conf, **options)

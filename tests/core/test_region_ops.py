@@ -1,0 +1,51 @@
+"""Region curvature edits on the Gaussian bump (region inside its valley line)."""
+
+import numpy as np
+import pytest
+
+from core import extract_feature_lines, shapes
+from core.curvature_opt import target_curvatures
+from core.region_ops import edit_region
+from core.segmentation import segment_by_lines
+
+
+@pytest.fixture(scope="module")
+def bump():
+    V, F = shapes.gaussian_bump(6000)
+    res = extract_feature_lines(V, F)
+    tri, _ = segment_by_lines(V, F, res.lines)
+    cen = V[F].mean(1)
+    inner = tri[np.argmin(np.linalg.norm(cen[:, :2], axis=1))]
+    ring_z = float(np.mean(res.lines[0].points[:, 2]))
+    top = int(np.argmax(V[:, 2]))
+    return V, F, tri, inner, ring_z, top
+
+
+def test_invert_turns_the_bump_into_a_dent_of_the_same_depth(bump):
+    V, F, tri, inner, ring_z, top = bump
+    r = edit_region(V, F, tri, inner, "invert", max_iterations=400)
+    height = V[top, 2] - ring_z
+    depth = ring_z - r.X[top, 2]
+    assert abs(depth - height) <= 0.1 * height, (depth, height)
+    assert r.foldovers == 0
+    outside = ~np.isin(np.arange(len(V)), F[tri == inner].ravel())
+    assert np.array_equal(r.X[outside], V[outside])  # the rest of the mesh is untouched
+
+
+def test_scaling_the_curvature_scales_the_height_monotonically(bump):
+    V, F, tri, inner, ring_z, top = bump
+    h = {s: edit_region(V, F, tri, inner, "scale", s=s, max_iterations=400).X[top, 2] - ring_z for s in (0.5, 2.0)}
+    h[1.0] = V[top, 2] - ring_z
+    assert h[0.5] < h[1.0] < h[2.0], h
+
+
+def test_flatten_removes_the_curvature_inside(bump):
+    V, F, tri, inner, ring_z, top = bump
+    r = edit_region(V, F, tri, inner, "flatten", max_iterations=400)
+    k1, k2 = target_curvatures(V, F)
+    j1, j2 = target_curvatures(r.X, F)
+    core_v = np.linalg.norm(V[:, :2], axis=1) < 0.3
+    before = np.mean(np.abs(k1[core_v]) + np.abs(k2[core_v]))
+    after = np.mean(np.abs(j1[core_v]) + np.abs(j2[core_v]))
+    assert after <= 0.1 * before, (after, before)
+    assert abs(r.X[top, 2] - ring_z) < 0.1 * (V[top, 2] - ring_z)
