@@ -1,0 +1,96 @@
+"""Curvature edits around one feature line (Zhou et al. 2011, §3.1): sharpen, blur, erase.
+
+The band is the set of vertices within ``width`` mean edge lengths of the line; the optimised
+area is the band plus a ``halo``; everything farther is pinned. Targets (from the tensor
+estimator on the current shape) change inside the band with a smooth cos^2 fall-off phi(d):
+
+* sharpen: k_own' = k_own (1 + (s - 1) phi)   (kmax for a ridge, kmin for a valley)
+* blur:    targets = phi-blend of the band's curvatures smoothed by ``passes`` umbrella passes
+* erase:   targets harmonic inside the band, interpolated from the band border, so no extremum
+           of the line's curvature remains
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+import scipy.sparse.linalg as spla
+from scipy.spatial import cKDTree
+
+from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
+from .errors import CrestlineError, OptionError
+
+__all__ = ["FEATURE_OPS", "feature_targets", "edit_feature"]
+
+FEATURE_OPS = ("sharpen", "blur", "erase")
+
+
+def _adjacency(F: np.ndarray, n: int) -> sp.csr_matrix:
+    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
+    return ((A + A.T) > 0).astype(float).tocsr()
+
+
+def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width: float = 3.0,
+                    passes: int = 10, h: float | None = None):
+    """(a, b, band distance in h, phi) for an edit of the line (``kind`` "ridge" or "valley")."""
+    if op not in FEATURE_OPS:
+        raise OptionError(f"op must be one of {', '.join(FEATURE_OPS)}, not {op!r}")
+    if width <= 0:
+        raise OptionError("the band width must be > 0")
+    n = len(X)
+    if h is None:
+        h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
+    d = cKDTree(np.asarray(line_points, float)).query(X)[0] / h
+    phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
+    k1, k2 = target_curvatures(X, F)
+    own = k1 if kind == "ridge" else k2
+    band = d < width
+    if op == "sharpen":
+        new_own = own * (1 + (s - 1) * phi)
+        a, b = (new_own, k2) if kind == "ridge" else (k1, new_own)
+    else:
+        A = _adjacency(F, n)
+        deg = np.maximum(np.asarray(A.sum(1)).ravel(), 1)
+        if op == "blur":
+            sm1, sm2 = k1.copy(), k2.copy()
+            for _ in range(passes):
+                sm1 = np.where(band, (A @ sm1) / deg, sm1)
+                sm2 = np.where(band, (A @ sm2) / deg, sm2)
+            a, b = (1 - phi) * k1 + phi * sm1, (1 - phi) * k2 + phi * sm2
+        else:  # erase: harmonic fill of the band from its border
+            inner = np.nonzero(band)[0]
+            if len(inner) == 0:
+                raise CrestlineError("the band holds no vertex: widen it")
+            L = sp.diags(deg) - A
+            Lii = L[inner][:, inner].tocsc()
+            border = ~band
+            out = []
+            for k in (k1, k2):
+                rhs = -(L[inner][:, np.nonzero(border)[0]] @ k[border])
+                v = k.copy()
+                v[inner] = spla.spsolve(Lii, rhs)
+                out.append(v)
+            a, b = out
+    a, b = np.maximum(a, b), np.minimum(a, b)
+    return a, b, d, phi
+
+
+DEFAULT_WIDTH = {"sharpen": 3.0, "blur": 3.0, "erase": 8.0}
+
+
+def edit_feature(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width: float | None = None,
+                 halo: float = 3.0, passes: int = 10, reference=None, k_conf: float = 0.1, **options) -> OptimizeResult:
+    """Apply a feature-line edit and optimise the band plus halo (the rest is pinned).
+
+    ``width`` defaults per op (DEFAULT_WIDTH, in h): erasing needs a wider band than sharpening,
+    or the optimised surface keeps a weaker copy of the line (measured on a Gaussian bump)."""
+    width = DEFAULT_WIDTH.get(op, 3.0) if width is None else width
+    X = np.asarray(X, float)
+    F = np.asarray(F, np.int64)
+    a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes)
+    free = d < width + halo
+    if not free.any():
+        raise CrestlineError("no vertex near the line")
+    return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
+                              reference=reference, k_conf=k_conf, **options)
