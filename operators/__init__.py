@@ -2,9 +2,9 @@
 
 import bpy
 
-from . import deform, extract, regions_lines, smooth
+from . import curvature_edit, deform, extract, regions_lines, smooth
 
-_classes = (*extract.classes, *deform.classes, *smooth.classes, *regions_lines.classes)
+_classes = (*extract.classes, *deform.classes, *smooth.classes, *regions_lines.classes, *curvature_edit.classes)
 
 
 def menu_object(self, context):
@@ -15,6 +15,9 @@ def menu_object(self, context):
     self.layout.operator(regions_lines.MESH_OT_crestline_segment.bl_idname, icon="FACE_MAPS")
     if context.mode == "EDIT_MESH":
         self.layout.operator(regions_lines.MESH_OT_crestline_select_region.bl_idname)
+        for op in curvature_edit.REGION_OPS:
+            self.layout.operator(op.bl_idname)
+    self.layout.operator(curvature_edit.MESH_OT_crestline_restore_curvature.bl_idname)
 
 
 def menu_curves(self, context):
@@ -22,6 +25,8 @@ def menu_curves(self, context):
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
     self.layout.operator(smooth.CURVES_OT_crestline_set_smooth_weights.bl_idname, icon="MOD_SMOOTH")
     for op in regions_lines.ADJUSTMENTS:
+        self.layout.operator(op.bl_idname)
+    for op in curvature_edit.LINE_OPS:
         self.layout.operator(op.bl_idname)
 
 

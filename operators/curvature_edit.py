@@ -1,0 +1,247 @@
+"""Curvature-domain operators on the engine (core.curvature_opt): sharpen / blur / erase a
+feature line, flatten / scale / invert a region, restore the curvature after a deformation.
+
+Every result goes into the "Crestline" shape key and starts from its current state (or the base
+mesh), so deform -> restore -> sharpen compose; the Basis is never touched. The solve reports
+converged / stalled, fold-overs, the worst angle and the largest pin reaction force.
+"""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import EnumProperty, FloatProperty, IntProperty
+
+import time
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.feature_ops import edit_feature
+from ..core.region_ops import edit_region
+from ..core.restore import restore_curvature
+from ..core.segmentation import segment_by_lines
+from . import curves_io, mesh_io, shape_keys
+from .deform import SHAPE_KEY, resolve_objects
+from .regions_lines import REGION_ATTR, feature_lines
+from .smooth import selected_curves
+
+KIND_NAMES = ("ridge", "valley", "ridge", "valley")  # hyperbolic max/min lines edit kmax/kmin too
+
+
+def _current_shape(mesh_obj):
+    X = shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
+    return X if X is not None else mesh_io.read_vertices(mesh_obj.data)
+
+
+def _report(op, mesh_obj, res, t0, what):
+    state = "converged" if res.converged else res.message
+    dt = time.perf_counter() - t0
+    op.report({"INFO"}, f"{mesh_obj.name}: {what}: {state} in {res.iterations} iterations, {dt:.1f} s; "
+              f"fold-overs {res.foldovers}, worst angle {res.worst_angle_deg:.1f} deg, max pin force "
+              f"{res.pin_force.max():.2e}")
+    if res.foldovers:
+        op.report({"WARNING"}, f"{res.foldovers} triangles folded over")
+
+
+def _read(context):
+    mesh_obj, fo = resolve_objects(context)
+    V, F, topo = mesh_io.read_mesh(mesh_obj.data)
+    if fo.data.get("crest_mesh_topology", topo) != topo:
+        raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted: "
+                             "run Extract Feature Lines again")
+    return mesh_obj, fo, V, F
+
+
+def _line_choice(fo, index):
+    cv = fo.data
+    if index >= 0:
+        if index >= len(cv.curves):
+            raise CrestlineError(f"curve_index {index} is out of range ({len(cv.curves)} curves)")
+        return [index]
+    sel = np.nonzero(selected_curves(cv))[0]
+    if len(sel) == 0:
+        raise CrestlineError("select a feature curve (any of its points) or give curve_index")
+    return sel.tolist()
+
+
+class _LineEdit:
+    bl_options = {"REGISTER", "UNDO"}
+    op_name = ""
+    curve_index: IntProperty(name="Curve", default=-1, min=-1, description="Curve to edit; -1: the selected ones")
+    width: FloatProperty(name="Band Width", default=0.0, min=0.0, soft_max=20.0,
+                         description="Band around the line in mean edge lengths (0: the default of the edit)")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def extra(self) -> dict:
+        return {}
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            mesh_obj, fo, V, F = _read(context)
+            X = _current_shape(mesh_obj)
+            kinds = np.zeros(len(fo.data.curves), np.int8)
+            if "crest_kind" in fo.data.attributes:
+                fo.data.attributes["crest_kind"].data.foreach_get("value", kinds)
+            pts = curves_io.read_feature_points(fo.data)
+            for c in _line_choice(fo, self.curve_index):  # one solve per chosen line
+                P = pts["position"][pts["curve_of_point"] == c]
+                res = edit_feature(X, F, P, KIND_NAMES[int(kinds[c])], self.op_name,
+                                   width=self.width or None, max_iterations=self.iterations, **self.extra())
+                X = res.X
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, X)
+        _report(self, mesh_obj, res, t0, self.bl_label)
+        return {"FINISHED"}
+
+
+class MESH_OT_crestline_sharpen(_LineEdit, bpy.types.Operator):
+    """Sharpen the selected ridge (kmax x s) or valley (kmin x s) with a smooth band"""
+
+    bl_idname = "mesh.crestline_sharpen"
+    bl_label = "Sharpen Feature Line"
+    op_name = "sharpen"
+    factor: FloatProperty(name="Factor", default=2.0, min=1.0, soft_max=5.0, description="s > 1")
+
+    def extra(self):
+        return {"s": self.factor}
+
+
+class MESH_OT_crestline_blur(_LineEdit, bpy.types.Operator):
+    """Blur the selected feature line: Laplacian smoothing of the curvature in its band"""
+
+    bl_idname = "mesh.crestline_blur"
+    bl_label = "Blur Feature Line"
+    op_name = "blur"
+
+
+class MESH_OT_crestline_erase(_LineEdit, bpy.types.Operator):
+    """Erase the selected feature line: its band's curvature interpolated from the band border"""
+
+    bl_idname = "mesh.crestline_erase"
+    bl_label = "Erase Feature Line"
+    op_name = "erase"
+
+
+class _RegionEdit:
+    bl_options = {"REGISTER", "UNDO"}
+    op_name = ""
+    region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: the selected faces'")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def factor_value(self) -> float:
+        return 1.0
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            mesh_obj, fo, V, F = _read(context)
+            if mesh_obj.mode == "EDIT":
+                mesh_obj.update_from_editmode()
+            me = mesh_obj.data
+            lv, tot = mesh_io.read_polygons(me)
+            starts = np.concatenate([[0], np.cumsum(tot)[:-1]])
+            tri_region, poly_region = segment_by_lines(V, np.split(lv, starts[1:]), feature_lines(fo.data))
+            if self.region >= 0:
+                wanted = [self.region]
+            else:
+                sel = np.empty(len(me.polygons), bool)
+                me.polygons.foreach_get("select", sel)
+                if not sel.any():
+                    raise CrestlineError("select faces of the region(s) in Edit Mode, or give region")
+                wanted = np.unique(poly_region[sel]).tolist()
+            if max(wanted) > tri_region.max():
+                raise CrestlineError(f"region {max(wanted)} does not exist ({tri_region.max() + 1} regions)")
+            from ..core.mesh import triangulate_polygons
+
+            Ft, tri_src = triangulate_polygons(lv, tot)
+            X = _current_shape(mesh_obj)
+            res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
+                              max_iterations=self.iterations)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+        # the labels used, so the panel and Select Feature Region agree with this edit
+        attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
+        if attr.domain == "FACE" and attr.data_type == "INT":
+            attr.data.foreach_set("value", poly_region.astype(np.int32))
+        _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted})")
+        return {"FINISHED"}
+
+
+class MESH_OT_crestline_region_flatten(_RegionEdit, bpy.types.Operator):
+    """Flatten a region bounded by feature lines (target curvatures 0)"""
+
+    bl_idname = "mesh.crestline_region_flatten"
+    bl_label = "Flatten Region"
+    op_name = "flatten"
+
+
+class MESH_OT_crestline_region_scale(_RegionEdit, bpy.types.Operator):
+    """Scale the curvature of a region bounded by feature lines"""
+
+    bl_idname = "mesh.crestline_region_scale"
+    bl_label = "Scale Region Curvature"
+    op_name = "scale"
+    factor: FloatProperty(name="Factor", default=0.5, soft_min=-3.0, soft_max=3.0, description="s != 0")
+
+    def factor_value(self):
+        return self.factor
+
+
+class MESH_OT_crestline_region_invert(_RegionEdit, bpy.types.Operator):
+    """Turn a convex region concave or back (k' = -k)"""
+
+    bl_idname = "mesh.crestline_region_invert"
+    bl_label = "Invert Region (Convex/Concave)"
+    op_name = "invert"
+
+
+class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
+    """Restore the original curvature of the deformed mesh ("Crestline" key), lines held in place"""
+
+    bl_idname = "mesh.crestline_restore_curvature"
+    bl_label = "Restore Curvature"
+    bl_options = {"REGISTER", "UNDO"}
+    iterations: IntProperty(name="Iterations", default=400, min=1, max=2000)
+    scope: EnumProperty(name="Active Area", default="all", items=[
+        ("all", "Whole Mesh", "Every vertex but the feature lines' may move"),
+    ])
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            mesh_obj, fo, V, F = _read(context)
+            X = shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
+            if X is None:
+                raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
+            pts = curves_io.read_feature_points(fo.data)
+            e = pts["edges"]
+            pinned = np.unique(e[e[:, 0] != e[:, 1]])
+            res = restore_curvature(X, F, V, pinned=pinned, max_iterations=self.iterations)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+        _report(self, mesh_obj, res, t0, "Restore Curvature")
+        return {"FINISHED"}
+
+
+LINE_OPS = (MESH_OT_crestline_sharpen, MESH_OT_crestline_blur, MESH_OT_crestline_erase)
+REGION_OPS = (MESH_OT_crestline_region_flatten, MESH_OT_crestline_region_scale, MESH_OT_crestline_region_invert)
+classes = (*LINE_OPS, *REGION_OPS, MESH_OT_crestline_restore_curvature)

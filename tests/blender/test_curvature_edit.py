@@ -1,0 +1,53 @@
+"""Curvature-domain operators headless: they compose on the "Crestline" shape key."""
+
+import bpy
+
+import numpy as np
+import pytest
+from helpers import curve_attr, mesh_object
+
+from core import shapes
+
+
+def key(ob):
+    kb = ob.data.shape_keys.key_blocks["Crestline"]
+    co = np.empty(len(kb.data) * 3, np.float32)
+    kb.data.foreach_get("co", co)
+    return co.reshape(-1, 3)
+
+
+@pytest.fixture
+def bump():
+    V, F = shapes.gaussian_bump(5000)
+    ob = mesh_object("Bump", V, F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    return ob, bpy.data.objects["Bump Features"], V, F
+
+
+def test_region_invert_then_sharpen_compose_on_the_shape_key(bump):
+    ob, fo, V, F = bump
+    assert bpy.ops.mesh.crestline_segment() == {"FINISHED"}
+    r = np.empty(len(F), np.int32)
+    ob.data.attributes["crest_region"].data.foreach_get("value", r)
+    top = int(np.argmax(V[:, 2]))
+    inner = int(r[np.argmin(np.linalg.norm(V[F].mean(1)[:, :2], axis=1))])  # the region holding the top
+    assert bpy.ops.mesh.crestline_region_invert(region=inner) == {"FINISHED"}
+    X1 = key(ob)
+    assert X1[top, 2] < 0.0  # a dent now
+    kinds = curve_attr(fo.data, "crest_kind", dtype=np.int8)
+    assert bpy.ops.mesh.crestline_blur(curve_index=int(np.nonzero(kinds == 1)[0][0])) == {"FINISHED"}
+    X2 = key(ob)
+    assert X2[top, 2] < 0.0 and np.abs(X2 - X1).max() > 0  # started from the inverted state
+    assert np.allclose(ob.data.shape_keys.key_blocks["Basis"].data[top].co[:], V[top], atol=1e-6)
+
+
+def test_restore_needs_a_deformation_first(bump):
+    ob, fo, V, F = bump
+    with pytest.raises(RuntimeError, match="deform the mesh first"):
+        bpy.ops.mesh.crestline_restore_curvature()
+
+
+def test_line_edit_needs_a_line(bump):
+    ob, fo, V, F = bump
+    with pytest.raises(RuntimeError, match="select a feature curve"):
+        bpy.ops.mesh.crestline_sharpen()
