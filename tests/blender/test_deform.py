@@ -152,3 +152,18 @@ def test_hard_mode_with_an_unconstrained_part_is_an_error():
     bpy.context.view_layer.objects.active = ob
     with pytest.raises(RuntimeError, match="no constraint and no anchor"):
         bpy.ops.mesh.crestline_deform(hard=True)
+
+
+def test_anchor_vertex_group_holds_its_vertices(bumps):
+    ob, fo = bumps
+    V0 = np.array([v.co[:] for v in ob.data.vertices])
+    held = np.nonzero(V0[:, 0] > 1.2)[0]
+    ob.vertex_groups.new(name="crest_anchors").add(held.tolist(), 1.0, "REPLACE")
+    P = curve_attr(fo.data, "position", 3)
+    set_positions(fo.data, P + [0.0, 0.0, 0.2])  # move every line up: the group must stay
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_deform(method="laplacian_cotan", free_unmoved=True) == {"FINISHED"}
+    X = key_co(ob)
+    assert np.abs(X[held] - V0[held]).max() < 1e-6
+    free = np.abs(V0[:, 0]) < 0.3
+    assert np.mean(X[free, 2] - V0[free, 2]) > 0.05
