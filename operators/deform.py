@@ -11,6 +11,7 @@ from ..core import CrestlineError
 from ..core.cache import DEFAULT_CACHE
 from ..core.deform_job import deform_to_curves
 from . import curves_io, feature_object, mesh_io, shape_keys
+from .common import SceneDefaults, with_props
 
 SHAPE_KEY = "Crestline"
 METHOD_ITEMS = [
@@ -18,30 +19,27 @@ METHOD_ITEMS = [
     ("laplacian_cotan", "Laplacian (Cotangent)", "Laplacian editing with cotangent weights"),
     ("laplacian_uniform", "Laplacian (Uniform)", "Laplacian editing with L = I - D^-1 A (Hu et al. 2014)"),
 ]
-OPTION_NAMES = ("method", "handle_weight", "hard", "iterations", "free_unmoved", "roi", "anchor_group")
 
 
-def deform_props(cls):
-    ann = dict(cls.__dict__.get("__annotations__", {}))
-    ann.update(
-        method=EnumProperty(name="Method", items=METHOD_ITEMS, default="arap",
-                            description="How the surface follows the curves"),
-        handle_weight=FloatProperty(name="Handle Weight", default=100.0, min=1e-3, soft_max=1e4,
-                                    description="Weight of the curve constraints in soft mode"),
-        hard=BoolProperty(name="Hard Constraints", default=False,
-                          description="Meet the curve positions exactly instead of in least squares"),
-        iterations=IntProperty(name="Iterations", default=20, min=1, max=500,
-                               description="ARAP local/global iterations (at most)"),
-        free_unmoved=BoolProperty(name="Free Unmoved Lines", default=False,
-                                  description="Lines whose points did not move are free instead of anchors"),
-        roi=FloatProperty(name="Region of Interest", default=0.0, min=0.0, soft_max=200.0,
-                          description="Only vertices within this many mean edge lengths of a moved point "
-                                      "move; 0 = the whole mesh"),
-        anchor_group=StringProperty(name="Anchor Group", default="crest_anchors",
-                                    description="Vertex group whose vertices stay fixed"),
-    )
-    cls.__annotations__ = ann
-    return cls
+DEFORM_PROPS = dict(
+    method=EnumProperty(name="Method", items=METHOD_ITEMS, default="arap",
+                        description="How the surface follows the curves"),
+    handle_weight=FloatProperty(name="Handle Weight", default=100.0, min=1e-3, soft_max=1e4,
+                                description="Weight of the curve constraints in soft mode"),
+    hard=BoolProperty(name="Hard Constraints", default=False,
+                      description="Meet the curve positions exactly instead of in least squares"),
+    iterations=IntProperty(name="Iterations", default=20, min=1, max=500,
+                           description="ARAP local/global iterations (at most)"),
+    free_unmoved=BoolProperty(name="Free Unmoved Lines", default=False,
+                              description="Lines whose points did not move are free instead of anchors"),
+    roi=FloatProperty(name="Region of Interest", default=0.0, min=0.0, soft_max=200.0,
+                      description="Only vertices within this many mean edge lengths of a moved point "
+                                  "move; 0 = the whole mesh"),
+    anchor_group=StringProperty(name="Anchor Group", default="crest_anchors",
+                                description="Vertex group whose vertices stay fixed"),
+)
+deform_props = with_props(DEFORM_PROPS)
+OPTION_NAMES = tuple(DEFORM_PROPS)
 
 
 def resolve_objects(context) -> tuple[bpy.types.Object, bpy.types.Object]:
@@ -82,24 +80,13 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True):
 
 
 @deform_props
-class MESH_OT_crestline_deform(bpy.types.Operator):
+class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
     """Deform the mesh so that it follows its edited feature curves (result in shape key "Crestline")"""
 
     bl_idname = "mesh.crestline_deform"
     bl_label = "Deform to Feature Curves"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None
-
-    def invoke(self, context, event):
-        s = getattr(context.scene, "crestline", None)
-        if s is not None:
-            for k in OPTION_NAMES:
-                if not self.properties.is_property_set(k):
-                    setattr(self, k, getattr(s, k))
-        return self.execute(context)
+    option_names = OPTION_NAMES
 
     def execute(self, context):
         try:

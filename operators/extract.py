@@ -9,6 +9,7 @@ import time
 
 from ..core import CrestlineError, extract_feature_lines
 from . import feature_object, mesh_io
+from .common import SceneDefaults, with_props
 
 MODE_ITEMS = [
     ("salient", "Salient", "Salient ridges and valleys (Zhou et al. 2011)"),
@@ -22,54 +23,37 @@ MODE_ITEMS = [
 PROGRESS_MIN_VERTICES = 50_000
 
 
-def extract_props(cls):
-    """The extraction options; shared by the operator and the sidebar settings."""
-    ann = dict(cls.__dict__.get("__annotations__", {}))
-    ann.update(
-        mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
-                          description="Which extremality lines to extract"),
-        neighbours=IntProperty(name="Neighbourhood", default=40, min=24, max=400, soft_max=250,
-                               description="Vertices per local jet fit; raise it on noisy meshes"),
-        smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=100,
-                              description="Laplacian smoothing passes on the extremality (noisy meshes)"),
-        min_strength=FloatProperty(name="Min Strength", default=1.0, min=0.0, soft_max=50.0,
-                                   description="Minimum line strength, integral of |curvature| along it"),
-        min_sharpness=FloatProperty(name="Min Sharpness", default=5.0, min=0.0, soft_max=1000.0,
-                                    description="Minimum scale-free sharpness (CGAL's definition)"),
-        min_length=FloatProperty(name="Min Length", default=4.0, min=0.0, soft_max=100.0,
-                                 description="Minimum line length in mean edge lengths"),
-        min_mean_sharpness=FloatProperty(
-            name="Min Mean Sharpness", default=30.0, min=0.0, soft_max=500.0,
-            description="Minimum sharpness per scale-free length: rejects the noise crossings of "
-                        "surfaces with constant curvature along their lines (torus, cylinder)"),
-    )
-    cls.__annotations__ = ann
-    return cls
+EXTRACT_PROPS = dict(
+    mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
+                      description="Which extremality lines to extract"),
+    neighbours=IntProperty(name="Neighbourhood", default=40, min=24, max=400, soft_max=250,
+                           description="Vertices per local jet fit; raise it on noisy meshes"),
+    smoothing=IntProperty(name="Noise Smoothing", default=0, min=0, max=100,
+                          description="Laplacian smoothing passes on the extremality (noisy meshes)"),
+    min_strength=FloatProperty(name="Min Strength", default=1.0, min=0.0, soft_max=50.0,
+                               description="Minimum line strength, integral of |curvature| along it"),
+    min_sharpness=FloatProperty(name="Min Sharpness", default=5.0, min=0.0, soft_max=1000.0,
+                                description="Minimum scale-free sharpness (CGAL's definition)"),
+    min_length=FloatProperty(name="Min Length", default=4.0, min=0.0, soft_max=100.0,
+                             description="Minimum line length in mean edge lengths"),
+    min_mean_sharpness=FloatProperty(
+        name="Min Mean Sharpness", default=30.0, min=0.0, soft_max=500.0,
+        description="Minimum sharpness per scale-free length: rejects the noise crossings of "
+                    "surfaces with constant curvature along their lines (torus, cylinder)"),
+)
+extract_props = with_props(EXTRACT_PROPS)
 
-
-OPTION_NAMES = ("mode", "neighbours", "smoothing", "min_strength", "min_sharpness", "min_length",
-                "min_mean_sharpness")
+OPTION_NAMES = tuple(EXTRACT_PROPS)
 
 
 @extract_props
-class MESH_OT_crestline_extract(bpy.types.Operator):
+class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
     """Find the ridges and valleys of the active mesh and store them in a bound Curves object"""
 
     bl_idname = "mesh.crestline_extract"
     bl_label = "Extract Feature Lines"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None
-
-    def invoke(self, context, event):
-        settings = getattr(context.scene, "crestline", None)
-        if settings is not None:
-            for k in OPTION_NAMES:
-                if not self.properties.is_property_set(k):
-                    setattr(self, k, getattr(settings, k))
-        return self.execute(context)
+    option_names = OPTION_NAMES
 
     def execute(self, context):
         t0 = time.perf_counter()

@@ -14,6 +14,7 @@ from ..core import CrestlineError
 from ..core.curve_constraints import constraints_from_curves
 from ..core.smoothing import PAPER_PRESET, smooth_keeping_lines
 from . import curves_io, mesh_io, shape_keys
+from .common import SceneDefaults, with_props
 from .deform import resolve_objects
 
 SHAPE_KEY = "Crestline Smooth"
@@ -24,32 +25,28 @@ METHOD_ITEMS = [
     ("normal_shrink", "Normal Shrink", "Baseline: move every vertex along its normal"),
     ("normal_shrink_fixed", "Normal Shrink, Lines Fixed", "Baseline: normal shrink with line vertices held"),
 ]
-OPTION_NAMES = ("smooth_method", "smooth_omega", "smooth_lambda", "smooth_epsilon", "smooth_iterations",
-                "smooth_lines", "paper_preset")
 
 
-def smooth_props(cls):
-    ann = dict(cls.__dict__.get("__annotations__", {}))
-    ann.update(
-        smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="ridge"),
-        smooth_omega=FloatProperty(name="Line Weight", default=1.0, min=0.0, soft_max=10.0,
-                                   description="Weight of the feature-line constraints (omega)"),
-        smooth_lambda=FloatProperty(name="Detail", default=0.0, min=0.0, max=1.0,
-                                    description="Detail kept (lambda): 0 smooths fully, 1 keeps the input"),
-        smooth_epsilon=FloatProperty(name="Shape Keeping", default=1.0, min=0.0, soft_max=10.0,
-                                     description="Weak pull of every vertex to its position (keeps the shape "
-                                                 "between lines; 0 = the paper's system)"),
-        smooth_iterations=IntProperty(name="Iterations", default=10, min=1, max=200,
-                                      description="Solves, each from the previous result"),
-        smooth_lines=EnumProperty(name="Lines", default="all", items=[
-            ("all", "All Lines", "Every curve of the feature object constrains"),
-            ("selected", "Selected Lines", "Only the selected curves of the feature object constrain")]),
-        paper_preset=BoolProperty(name="Paper Preset", default=False,
-                                  description="Hu et al.'s values: line weight 0.9, detail 0, no shape "
-                                              "keeping, one solve"),
-    )
-    cls.__annotations__ = ann
-    return cls
+SMOOTH_PROPS = dict(
+    smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="ridge"),
+    smooth_omega=FloatProperty(name="Line Weight", default=1.0, min=0.0, soft_max=10.0,
+                               description="Weight of the feature-line constraints (omega)"),
+    smooth_lambda=FloatProperty(name="Detail", default=0.0, min=0.0, max=1.0,
+                                description="Detail kept (lambda): 0 smooths fully, 1 keeps the input"),
+    smooth_epsilon=FloatProperty(name="Shape Keeping", default=1.0, min=0.0, soft_max=10.0,
+                                 description="Weak pull of every vertex to its position (keeps the shape "
+                                             "between lines; 0 = the paper's system)"),
+    smooth_iterations=IntProperty(name="Iterations", default=10, min=1, max=200,
+                                  description="Solves, each from the previous result"),
+    smooth_lines=EnumProperty(name="Lines", default="all", items=[
+        ("all", "All Lines", "Every curve of the feature object constrains"),
+        ("selected", "Selected Lines", "Only the selected curves of the feature object constrain")]),
+    paper_preset=BoolProperty(name="Paper Preset", default=False,
+                              description="Hu et al.'s values: line weight 0.9, detail 0, no shape "
+                                          "keeping, one solve"),
+)
+smooth_props = with_props(SMOOTH_PROPS)
+OPTION_NAMES = tuple(SMOOTH_PROPS)
 
 
 def curve_float(cv, name: str) -> np.ndarray | None:
@@ -79,24 +76,13 @@ def selected_curves(cv) -> np.ndarray:
 
 
 @smooth_props
-class MESH_OT_crestline_smooth(bpy.types.Operator):
+class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
     """Smooth the mesh while keeping its feature lines (result in shape key "Crestline Smooth")"""
 
     bl_idname = "mesh.crestline_smooth"
     bl_label = "Smooth Keeping Features"
     bl_options = {"REGISTER", "UNDO"}
-
-    @classmethod
-    def poll(cls, context):
-        return context.active_object is not None
-
-    def invoke(self, context, event):
-        s = getattr(context.scene, "crestline", None)
-        if s is not None:
-            for k in OPTION_NAMES:
-                if not self.properties.is_property_set(k):
-                    setattr(self, k, getattr(s, k))
-        return self.execute(context)
+    option_names = OPTION_NAMES
 
     def execute(self, context):
         t0 = time.perf_counter()

@@ -17,6 +17,27 @@ class CrestlineSettings(bpy.types.PropertyGroup):
         description="Re-deform the mesh on every edit of its feature curves (cached factorisation)")
 
 
+def draw_fields(layout, settings, names) -> None:
+    layout.use_property_split = True
+    layout.use_property_decorate = False
+    for k in names:
+        layout.prop(settings, k)
+
+
+def operator_with(layout, idname: str, icon: str, settings, names):
+    """An operator button that carries the sidebar's option values."""
+    op = layout.operator(idname, icon=icon)
+    for k in names:
+        setattr(op, k, getattr(settings, k))
+    return op
+
+
+def draw_options(layout, settings, names, idname: str, icon: str):
+    """The options as fields, then the operator button carrying their values."""
+    draw_fields(layout, settings, names)
+    return operator_with(layout, idname, icon, settings, names)
+
+
 class VIEW3D_PT_crestline_features(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -25,14 +46,7 @@ class VIEW3D_PT_crestline_features(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        s = context.scene.crestline
-        for k in OPTION_NAMES:
-            layout.prop(s, k)
-        op = layout.operator("mesh.crestline_extract", icon="IPO_EASE_IN_OUT")
-        for k in OPTION_NAMES:
-            setattr(op, k, getattr(s, k))
+        draw_options(layout, context.scene.crestline, OPTION_NAMES, "mesh.crestline_extract", "IPO_EASE_IN_OUT")
         obj = context.active_object
         if obj is not None and obj.type == "MESH":
             from ..operators.feature_object import find_feature_object
@@ -51,15 +65,10 @@ class VIEW3D_PT_crestline_deform(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
         s = context.scene.crestline
-        for k in deform.OPTION_NAMES:
-            layout.prop(s, k)
+        draw_fields(layout, s, deform.OPTION_NAMES)
         row = layout.row(align=True)
-        op = row.operator("mesh.crestline_deform", icon="MOD_SIMPLEDEFORM")
-        for k in deform.OPTION_NAMES:
-            setattr(op, k, getattr(s, k))
+        operator_with(row, "mesh.crestline_deform", "MOD_SIMPLEDEFORM", s, deform.OPTION_NAMES)
         row.prop(s, "live", toggle=True, icon="PLAY" if not s.live else "PAUSE")
 
 
@@ -72,14 +81,7 @@ class VIEW3D_PT_crestline_smooth(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        layout.use_property_split = True
-        layout.use_property_decorate = False
-        s = context.scene.crestline
-        for k in smooth.OPTION_NAMES:
-            layout.prop(s, k)
-        op = layout.operator("mesh.crestline_smooth", icon="MOD_SMOOTH")
-        for k in smooth.OPTION_NAMES:
-            setattr(op, k, getattr(s, k))
+        draw_options(layout, context.scene.crestline, smooth.OPTION_NAMES, "mesh.crestline_smooth", "MOD_SMOOTH")
         ob = context.active_object
         if ob is not None and ob.type == "CURVES" and ob.mode == "EDIT":
             box = layout.box()
