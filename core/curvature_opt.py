@@ -78,6 +78,8 @@ def optimize_curvature(
     *,
     weight: np.ndarray | None = None,
     pinned: np.ndarray | None = None,
+    soft: np.ndarray | None = None,
+    k_pos: float = 1e3,
     reference: np.ndarray | None = None,
     k_pc: float = 1.0,
     k_conf: float = 1.0,
@@ -89,6 +91,8 @@ def optimize_curvature(
 ) -> OptimizeResult:
     """Minimise E over the unpinned vertices, starting from X0 (see the module docstring).
 
+    ``soft`` vertex indices are held at their start positions by the soft term
+    k_pos * sum_i A_i |x_i - x0_i|^2 / (A h^2) (Zhou et al. eq. 6) instead of hard pins.
     ``weight`` (n,) selects the vertices with curvature targets (default all). ``reference``
     is the shape whose triangles the conformal term preserves (default X0). ``progress(it, E)``
     is called every iteration; returning True cancels (the start shape is then returned).
@@ -129,14 +133,26 @@ def optimize_curvature(
                 GA[:, c] += np.bincount(F[:, k], g[:, c], minlength=n)
         E = k_pc * Epc + k_conf * Ec / h2
         G = k_pc * Gpc + k_conf * (LX - GA) / h2
+        if soft_w is not None:
+            dX = X - X0
+            E += float(np.sum(soft_w[:, None] * dX * dX))
+            G = G + 2.0 * soft_w[:, None] * dX
         return E, G
 
+    Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
+    soft_w = None
+    if soft is not None and len(soft):
+        soft_w = np.zeros(n)
+        soft_w[np.asarray(soft, np.int64)] = k_pos * Mv[np.asarray(soft, np.int64)] / (Aref.sum() * h2)
+        pin[np.asarray(soft, np.int64)] = False
+        free = np.nonzero(~pin)[0]
     # preconditioner on the free vertices
     t = time.perf_counter()
-    Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
     Minv = sp.diags(1.0 / np.maximum(Mv, 1e-300))
     B = (k_pc * (Lr @ Minv @ Lr) + PRECOND_CONF * (k_conf / h2) * Lr
          + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)).tocsr()
+    if soft_w is not None:
+        B = (B + sp.diags(2.0 * soft_w)).tocsr()
     Bff = B[free][:, free].tocsr()
     try:
         pre = SPDSolver(Bff)

@@ -47,7 +47,8 @@ def _rings_from(F: np.ndarray, n: int, seeds: np.ndarray, rings: int) -> np.ndar
 
 def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int], op: str, *,
                 s: float = 1.0, reference: np.ndarray | None = None, band: int = 1, k_conf: float = 0.1,
-                **options) -> OptimizeResult:
+                lines: list[np.ndarray] | None = None, soften: list[int] | None = None,
+                conflict_ratio: float = 1e-2, **options) -> OptimizeResult:
     """Change the curvature of the faces labelled ``region`` (an int or a list) and optimise.
 
     ``face_region`` (m,) labels triangles (core.segmentation.segment_by_lines). Vertices all of
@@ -56,6 +57,12 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     at the enclosing line (an inverted bump meets its rim in a crease), which a curvature target
     there would forbid. ``k_conf`` defaults lower than the engine's: with the border pinned, a
     stiffer conformal term keeps an inverted bump ~10 % shallower than its mirror image.
+
+    Conflicts: ``lines`` (one vertex-index array per enclosing line) lets the result name them.
+    When the energy cannot fall below ``conflict_ratio`` of its start, the pins of the lines
+    that absorb the largest reaction forces are reported in ``diagnostics["conflicts"]`` (line,
+    force) and the offered relaxation in ``diagnostics["relaxation"]``: soften those lines'
+    pins (``soften=[...]``: a soft positional term, Zhou et al. eq. 6, instead of hard pins).
     """
     X = np.asarray(X, float)
     F = np.asarray(F, np.int64)
@@ -76,5 +83,17 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     weight = (in_region & ~_rings_from(F, n, ~free, band)).astype(float) if band > 0 else in_region.astype(float)
     a = np.where(in_region, a, k1)
     b = np.where(in_region, b, k2)
-    return optimize_curvature(X, F, a, b, weight=weight, pinned=np.nonzero(~free)[0], reference=reference,
-                              k_conf=k_conf, **options)
+    pinned = ~free
+    soft_idx = None
+    if soften and lines is not None:
+        soft_idx = np.unique(np.concatenate([np.asarray(lines[i], np.int64) for i in soften]))
+        pinned[soft_idx] = False
+    res = optimize_curvature(X, F, a, b, weight=weight, pinned=np.nonzero(pinned)[0], soft=soft_idx,
+                             reference=reference, k_conf=k_conf, **options)
+    res.diagnostics["conflicts"] = []
+    if lines is not None and res.energies[-1] > conflict_ratio * res.energies[0]:
+        forces = [float(res.pin_force[np.asarray(v, np.int64)].sum()) for v in lines]
+        top = max(forces) if forces else 0.0
+        res.diagnostics["conflicts"] = [(i, f) for i, f in enumerate(forces) if top > 0 and f >= 0.25 * top]
+        res.diagnostics["relaxation"] = {"soften": [i for i, _ in res.diagnostics["conflicts"]]}
+    return res

@@ -9,7 +9,7 @@ converged / stalled, fold-overs, the worst angle and the largest pin reaction fo
 from __future__ import annotations
 
 import bpy
-from bpy.props import EnumProperty, FloatProperty, IntProperty
+from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
 import time
 
@@ -134,6 +134,9 @@ class _RegionEdit:
     op_name = ""
     region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: the selected faces'")
     iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+    soften_conflicts: BoolProperty(
+        name="Soften Conflicting Lines", default=False,
+        description="Relaxation for a reported conflict: hold the conflicting lines softly instead of pinning them")
 
     @classmethod
     def poll(cls, context):
@@ -151,7 +154,8 @@ class _RegionEdit:
             me = mesh_obj.data
             lv, tot = mesh_io.read_polygons(me)
             starts = np.concatenate([[0], np.cumsum(tot)[:-1]])
-            tri_region, poly_region = segment_by_lines(V, np.split(lv, starts[1:]), feature_lines(fo.data))
+            flines = feature_lines(fo.data)
+            tri_region, poly_region = segment_by_lines(V, np.split(lv, starts[1:]), flines)
             if self.region >= 0:
                 wanted = [self.region]
             else:
@@ -166,8 +170,13 @@ class _RegionEdit:
 
             Ft, tri_src = triangulate_polygons(lv, tot)
             X = _current_shape(mesh_obj)
+            line_vertices = [np.unique(ln.edges) for ln in flines]
             res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
-                              max_iterations=self.iterations)
+                              max_iterations=self.iterations, lines=line_vertices)
+            if self.soften_conflicts and res.diagnostics.get("conflicts"):
+                res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
+                                  max_iterations=self.iterations, lines=line_vertices,
+                                  soften=res.diagnostics["relaxation"]["soften"])
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
@@ -177,6 +186,12 @@ class _RegionEdit:
         if attr.domain == "FACE" and attr.data_type == "INT":
             attr.data.foreach_set("value", poly_region.astype(np.int32))
         _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted})")
+        conflicts = res.diagnostics.get("conflicts") or []
+        if conflicts:
+            names = ", ".join(f"curve {flines[i].index} (pin force {f:.2g})" for i, f in conflicts)
+            self.report({"WARNING"}, f"Conflict: the pinned feature line(s) {names} cannot hold while the region "
+                        "meets its curvature targets; enable 'Soften Conflicting Lines' (redo panel) to relax them, "
+                        "or planarize the lines first")
         return {"FINISHED"}
 
 

@@ -49,3 +49,22 @@ def test_flatten_removes_the_curvature_inside(bump):
     after = np.mean(np.abs(j1[core_v]) + np.abs(j2[core_v]))
     assert after <= 0.1 * before, (after, before)
     assert abs(r.X[top, 2] - ring_z) < 0.1 * (V[top, 2] - ring_z)
+
+
+def test_flattening_inside_a_non_planar_line_is_a_named_conflict_and_the_relaxation_converges():
+    V, F = shapes.gaussian_bump(6000)
+    res = extract_feature_lines(V, F)
+    tri, _ = segment_by_lines(V, F, res.lines)
+    inner = tri[np.argmin(np.linalg.norm(V[F].mean(1)[:, :2], axis=1))]
+    lines = [np.unique(ln.edges) for ln in res.lines]
+    planar = edit_region(V, F, tri, inner, "flatten", lines=lines, max_iterations=400)
+    assert planar.diagnostics["conflicts"] == []
+    th = np.arctan2(V[:, 1], V[:, 0])
+    r = np.linalg.norm(V[:, :2], axis=1)
+    X = V.copy()
+    X[:, 2] += 0.05 * np.cos(2 * th) * np.exp(-(((r - 0.48) / 0.15) ** 2))  # a saddle-shaped rim
+    hard = edit_region(X, F, tri, inner, "flatten", lines=lines, max_iterations=400)
+    assert [i for i, _ in hard.diagnostics["conflicts"]] == [0]  # names the enclosing line
+    soft = edit_region(X, F, tri, inner, "flatten", lines=lines, soften=hard.diagnostics["relaxation"]["soften"],
+                       max_iterations=400)
+    assert soft.converged
