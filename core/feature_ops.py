@@ -20,7 +20,7 @@ from scipy.spatial import cKDTree
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
 
-__all__ = ["FEATURE_OPS", "feature_targets", "edit_feature"]
+__all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
 
 FEATURE_OPS = ("sharpen", "blur", "erase")
 
@@ -92,5 +92,37 @@ def edit_feature(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width
     free = d < width + halo
     if not free.any():
         raise CrestlineError("no vertex near the line")
+    return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
+                              reference=reference, k_conf=k_conf, **options)
+
+
+def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, width: float = 3.0, halo: float = 3.0,
+                reference=None, k_conf: float = 0.1, **options) -> OptimizeResult:
+    """Create a ridge (valley) along a drawn curve: kmax (kmin) gets a cos^2 bump of amplitude
+    A = max((s - 1) * median |k| in the band, 1 / (width h)) across the curve, so that it has an
+    extremum there and dominates the other curvature; targets return to the original values
+    at the band border."""
+    if kind not in ("ridge", "valley"):
+        raise OptionError("kind must be 'ridge' or 'valley'")
+    X = np.asarray(X, float)
+    F = np.asarray(F, np.int64)
+    P = np.asarray(curve_points, float).reshape(-1, 3)
+    if len(P) < 2:
+        raise CrestlineError("draw a curve with at least two points")
+    h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
+    # resample the drawn polyline finely so the band is continuous
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    k = np.maximum(1, np.ceil(seg / (0.25 * h)).astype(int))
+    dense = np.concatenate([P[i] + np.linspace(0, 1, k[i], endpoint=False)[:, None] * (P[i + 1] - P[i])
+                            for i in range(len(P) - 1)] + [P[-1:]])  # one piece per drawn segment
+    d = cKDTree(dense).query(X)[0] / h
+    phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
+    k1, k2 = target_curvatures(X, F)
+    band = d < width
+    amp = max((s - 1) * float(np.median(np.abs(np.concatenate([k1[band], k2[band]])))) if band.any() else 0.0,
+              1.0 / (width * h))
+    a, b = (k1 + amp * phi, k2) if kind == "ridge" else (k1, k2 - amp * phi)
+    a, b = np.maximum(a, b), np.minimum(a, b)
+    free = d < width + halo
     return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
                               reference=reference, k_conf=k_conf, **options)

@@ -18,6 +18,7 @@ def menu_object(self, context):
         for op in curvature_edit.REGION_OPS:
             self.layout.operator(op.bl_idname)
     self.layout.operator(curvature_edit.MESH_OT_crestline_restore_curvature.bl_idname)
+    self.layout.operator(curvature_edit.MESH_OT_crestline_add_feature.bl_idname)
 
 
 def menu_curves(self, context):
@@ -28,6 +29,7 @@ def menu_curves(self, context):
         self.layout.operator(op.bl_idname)
     for op in curvature_edit.LINE_OPS:
         self.layout.operator(op.bl_idname)
+    self.layout.operator(curvature_edit.MESH_OT_crestline_add_feature.bl_idname)
 
 
 def register() -> None:

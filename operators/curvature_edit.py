@@ -16,7 +16,7 @@ import time
 import numpy as np
 
 from ..core import CrestlineError
-from ..core.feature_ops import edit_feature
+from ..core.feature_ops import add_feature, edit_feature
 from ..core.region_ops import edit_region
 from ..core.restore import restore_curvature
 from ..core.segmentation import segment_by_lines
@@ -257,6 +257,82 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
         return {"FINISHED"}
 
 
+class MESH_OT_crestline_add_feature(bpy.types.Operator):
+    """Make a ridge or valley along a drawn curve: the selected curves of the feature object, or
+    another selected Curves object (drawn on the surface); the line joins the feature object"""
+
+    bl_idname = "mesh.crestline_add_feature"
+    bl_label = "Add Feature Line"
+    bl_options = {"REGISTER", "UNDO"}
+    kind: EnumProperty(name="Kind", default="ridge", items=[("ridge", "Ridge", ""), ("valley", "Valley", "")])
+    factor: FloatProperty(name="Factor", default=2.0, min=1.0, soft_max=5.0,
+                          description="Strength: curvature across the curve multiplied by about this much")
+    width: FloatProperty(name="Band Width", default=3.0, min=0.5, soft_max=20.0, description="In mean edge lengths")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+    curve_index: IntProperty(name="Curve", default=-1, min=-1,
+                             description="Curve of the feature object; -1: selected curves or another Curves object")
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def _drawn(self, context, mesh_obj, fo):
+        """(points in mesh space (q, 3), curve index in the feature object or None)."""
+        others = [o for o in context.selected_objects if o.type == "CURVES" and o != fo]
+        if self.curve_index < 0 and others:
+            src = others[0]
+            P = np.empty(len(src.data.points) * 3, np.float32)
+            src.data.attributes["position"].data.foreach_get("vector", P)
+            P = P.reshape(-1, 3).astype(np.float64)
+            M = np.array(mesh_obj.matrix_world.inverted() @ src.matrix_world)
+            return P @ M[:3, :3].T + M[:3, 3], None
+        (c,) = _line_choice(fo, self.curve_index)[:1]
+        pts = curves_io.read_feature_points(fo.data)
+        return pts["position"][pts["curve_of_point"] == c], c
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        try:
+            mesh_obj, fo, V, F = _read(context)
+            P, c = self._drawn(context, mesh_obj, fo)
+            res = add_feature(_current_shape(mesh_obj), F, P, self.kind, s=self.factor, width=self.width,
+                              max_iterations=self.iterations)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+        cv = fo.data
+        kind_value = 0 if self.kind == "ridge" else 1
+        if c is None:  # join the drawn curve to the feature object (unbound points: projected when used)
+            cv.add_curves([len(P)])
+            n = len(cv.points)
+            pos = np.empty(n * 3, np.float32)
+            cv.attributes["position"].data.foreach_get("vector", pos)
+            pos = pos.reshape(-1, 3)
+            pos[n - len(P):] = P
+            cv.attributes["position"].data.foreach_set("vector", pos.ravel())
+            if "crest_rest" in cv.attributes:
+                rest = np.empty(n * 3, np.float32)
+                cv.attributes["crest_rest"].data.foreach_get("vector", rest)
+                rest = rest.reshape(-1, 3)
+                rest[n - len(P):] = P
+                cv.attributes["crest_rest"].data.foreach_set("vector", rest.ravel())
+            c = len(cv.curves) - 1
+        if "crest_kind" in cv.attributes:
+            kinds = np.empty(len(cv.curves), np.int8)
+            cv.attributes["crest_kind"].data.foreach_get("value", kinds)
+            kinds[c] = kind_value
+            cv.attributes["crest_kind"].data.foreach_set("value", kinds)
+        if "material_index" in cv.attributes:
+            mi = np.empty(len(cv.curves), np.int32)
+            cv.attributes["material_index"].data.foreach_get("value", mi)
+            mi[c] = kind_value
+            cv.attributes["material_index"].data.foreach_set("value", mi)
+        cv.update_tag()
+        _report(self, mesh_obj, res, t0, f"Add {self.kind} (curve {c})")
+        return {"FINISHED"}
+
+
 LINE_OPS = (MESH_OT_crestline_sharpen, MESH_OT_crestline_blur, MESH_OT_crestline_erase)
 REGION_OPS = (MESH_OT_crestline_region_flatten, MESH_OT_crestline_region_scale, MESH_OT_crestline_region_invert)
-classes = (*LINE_OPS, *REGION_OPS, MESH_OT_crestline_restore_curvature)
+classes = (*LINE_OPS, *REGION_OPS, MESH_OT_crestline_restore_curvature, MESH_OT_crestline_add_feature)

@@ -51,3 +51,22 @@ def test_line_edit_needs_a_line(bump):
     ob, fo, V, F = bump
     with pytest.raises(RuntimeError, match="select a feature curve"):
         bpy.ops.mesh.crestline_sharpen()
+
+
+def test_add_feature_from_a_drawn_curves_object_joins_the_feature_object(bump):
+    ob, fo, V, F = bump
+    x = np.linspace(-0.55, 0.55, 12)
+    P = np.stack([x, -0.7 + 0.05 * x**2, 0 * x], 1).astype(np.float32)
+    cv = bpy.data.hair_curves.new("Drawn")
+    cv.add_curves([len(P)])
+    cv.attributes["position"].data.foreach_set("vector", P.ravel())
+    drawn = bpy.data.objects.new("Drawn", cv)
+    bpy.context.scene.collection.objects.link(drawn)
+    n0 = len(fo.data.curves)
+    ob.select_set(True)
+    drawn.select_set(True)
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_add_feature(kind="ridge") == {"FINISHED"}
+    assert len(fo.data.curves) == n0 + 1
+    assert curve_attr(fo.data, "crest_kind", dtype=np.int8)[-1] == 0
+    assert "Crestline" in ob.data.shape_keys.key_blocks

@@ -7,7 +7,7 @@ from scipy.spatial import cKDTree
 from core import extract_feature_lines, principal_curvatures, shapes
 from core.curvature_opt import target_curvatures
 from core.deform_job import deform_to_curves
-from core.feature_ops import edit_feature
+from core.feature_ops import add_feature, edit_feature
 from core.restore import restore_curvature
 
 
@@ -76,3 +76,17 @@ def test_restore_reduces_the_curvature_change_an_arap_edit_made(two_bumps):
     r = restore_curvature(X, F, V, pinned=np.unique(edges), max_iterations=400)
     assert dev(r.X) <= 0.5 * dev(X)
     assert np.array_equal(r.X[np.unique(edges)], X[np.unique(edges)])  # the lines stay put
+
+
+def test_add_a_ridge_across_the_flat_part():
+    V, F = shapes.gaussian_bump(8000)
+    x = np.linspace(-0.55, 0.55, 12)
+    P = np.stack([x, -0.7 + 0.05 * x**2, 0 * x], 1)
+    r = add_feature(V, F, P, "ridge", max_iterations=300)
+    res = extract_feature_lines(r.X, F)
+    xs = np.linspace(-0.45, 0.45, 200)
+    drawn = np.stack([xs, -0.7 + 0.05 * xs**2], 1)
+    ridges = [ln for ln in res.lines if ln.kind == "ridge"]
+    best = min(ridges, key=lambda ln: np.median(cKDTree(drawn).query(ln.points[:, :2])[0]))
+    assert np.median(cKDTree(drawn).query(best.points[:, :2])[0]) <= res.h
+    assert cKDTree(best.points[:, :2]).query(drawn)[0].max() <= res.h  # the drawn curve is covered
