@@ -38,7 +38,8 @@ OPERATORS = [
     "mesh.crestline_select_region", "mesh.crestline_sharpen", "mesh.crestline_blur", "mesh.crestline_erase",
     "mesh.crestline_region_flatten", "mesh.crestline_region_scale", "mesh.crestline_region_invert",
     "mesh.crestline_restore_curvature", "mesh.crestline_add_feature", "curves.crestline_straighten",
-    "curves.crestline_planarize", "curves.crestline_circularize", "curves.crestline_smooth_line", "curves.crestline_set_smooth_weights",
+    "curves.crestline_planarize", "curves.crestline_circularize", "curves.crestline_smooth_line",
+    "curves.crestline_set_smooth_weights",
 ]
 
 
