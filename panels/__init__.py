@@ -38,6 +38,25 @@ def draw_options(layout, settings, names, idname: str, icon: str):
     return operator_with(layout, idname, icon, settings, names)
 
 
+def draw_regions(layout, obj, limit: int = 8) -> None:
+    """The mesh's regions (face attribute crest_region), largest first, with select buttons."""
+    a = obj.data.attributes.get("crest_region")
+    if a is None or a.domain != "FACE":
+        return
+    import numpy as np
+
+    reg = np.empty(len(obj.data.polygons), np.int32)
+    a.data.foreach_get("value", reg)
+    sizes = np.bincount(reg[reg >= 0]) if len(reg) else np.zeros(0, int)
+    box = layout.box()
+    box.label(text=f"{len(sizes)} regions", icon="FACE_MAPS")
+    for r in np.argsort(-sizes)[:limit]:
+        row = box.row(align=True)
+        row.label(text=f"Region {r}: {sizes[r]} faces")
+        op = row.operator("mesh.crestline_select_region", text="", icon="RESTRICT_SELECT_OFF")
+        op.region = int(r)
+
+
 class VIEW3D_PT_crestline_features(bpy.types.Panel):
     bl_space_type = "VIEW_3D"
     bl_region_type = "UI"
@@ -55,6 +74,8 @@ class VIEW3D_PT_crestline_features(bpy.types.Panel):
             if fo is not None:
                 col = layout.column(align=True)
                 col.label(text=f"{fo.name}: {len(fo.data.curves)} lines", icon="OUTLINER_OB_CURVES")
+                col.operator("mesh.crestline_segment", icon="FACE_MAPS")
+            draw_regions(layout, obj)
 
 
 class VIEW3D_PT_crestline_deform(bpy.types.Panel):

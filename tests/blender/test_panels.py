@@ -26,13 +26,16 @@ class RecordingLayout:
         self.calls.append(("operator", idname))
         return type("Props", (), {})()
 
+    def box(self, **kw):
+        return RecordingLayout(self.calls)
+
     def label(self, **kw):
         self.calls.append(("label", kw.get("text")))
 
     def row(self, **kw):
         return RecordingLayout(self.calls)
 
-    column = box = row
+    column = row
 
 
 @pytest.mark.parametrize("active", ["none", "mesh", "features"])
@@ -40,6 +43,7 @@ def test_every_panel_draws(addon, active):
     if active != "none":
         ob = mesh_object("Egg", *shapes.ellipsoid(2000))
         bpy.ops.mesh.crestline_extract()
+        bpy.ops.mesh.crestline_segment()
         if active == "features":
             bpy.context.view_layer.objects.active = bpy.data.objects["Egg Features"]
     panels = importlib.import_module(addon + ".panels")
@@ -50,5 +54,7 @@ def test_every_panel_draws(addon, active):
         holder = type("P", (), {"layout": RecordingLayout(calls)})()
         cls.draw(holder, bpy.context)
         assert any(c[0] == "operator" for c in calls), cls.__name__
+        if active == "mesh" and cls.__name__ == "VIEW3D_PT_crestline_features":
+            assert any(c[0] == "label" and str(c[1]).endswith(" regions") for c in calls)  # the region list
     if active == "mesh":
         del ob
