@@ -37,6 +37,30 @@ def _mean_edge_length(mesh_key: str, V: np.ndarray, F: np.ndarray) -> float:
     return h
 
 
+def _outside_touched_regions(V, F, position, rest, edges, curve_of_point, h, anchors):
+    """Anchors plus every vertex outside the regions that a moved point's edge touches."""
+    from types import SimpleNamespace
+
+    from .segmentation import segment_by_lines
+
+    edges = np.asarray(edges, np.int64).reshape(-1, 2)
+    cur = np.asarray(curve_of_point, np.int64)
+    bound = edges[:, 0] != edges[:, 1]
+    lines = []
+    for c in np.unique(cur[bound]):  # one record per curve
+        m = bound & (cur == c)
+        lines.append(SimpleNamespace(points=np.asarray(rest)[m], edges=edges[m], closed=False))
+    tri, _ = segment_by_lines(V, F, lines)
+    moved = bound & (np.linalg.norm(np.asarray(position) - np.asarray(rest), axis=1) > 1e-4 * h)
+    mv = np.zeros(len(V), dtype=bool)
+    mv[edges[moved].ravel()] = True
+    touched = np.unique(tri[mv[F].any(axis=1)])
+    inside = np.zeros(len(V), dtype=bool)
+    inside[F[np.isin(tri, touched)].ravel()] = True
+    out = np.nonzero(~inside)[0]
+    return out if anchors is None else np.union1d(np.asarray(anchors, np.int64), out)
+
+
 @dataclass
 class DeformResult:
     X: np.ndarray
@@ -68,6 +92,7 @@ def deform_to_curves(
     free_unmoved_lines: bool = False,
     anchors: np.ndarray | None = None,
     roi_distance: float = 0.0,
+    roi_regions: bool = False,
     topology: str = "",
     cache: FactorCache | None = None,
     X0: np.ndarray | None = None,
@@ -75,6 +100,9 @@ def deform_to_curves(
     backend: str = "auto",
 ) -> DeformResult:
     """Deform (V, F) so that the bound curve points reach ``position``.
+
+    ``roi_regions`` limits the solve to the regions (segmentation by the lines themselves) that
+    touch a moved point; every other vertex is pinned.
 
     Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
     the mesh, or when a hard solve cannot meet contradicting constraints.
@@ -87,6 +115,8 @@ def deform_to_curves(
     F = np.asarray(F, np.int64)
     mesh_key = array_key(topology or F, V)
     h = _mean_edge_length(mesh_key, V, F)
+    if roi_regions:
+        anchors = _outside_touched_regions(V, F, position, rest, edges, curve_of_point, h, anchors)
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
                                  free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance)
     if require_moved and not np.any(cc.moved):

@@ -35,6 +35,8 @@ DEFORM_PROPS = dict(
     roi=FloatProperty(name="Region of Interest", default=0.0, min=0.0, soft_max=200.0,
                       description="Only vertices within this many mean edge lengths of a moved point "
                                   "move; 0 = the whole mesh"),
+    roi_regions=BoolProperty(name="Touched Regions Only", default=False,
+                             description="Only the regions (bounded by the lines) that a moved point touches move"),
     anchor_group=StringProperty(name="Anchor Group", default="crest_anchors",
                                 description="Vertex group whose vertices stay fixed"),
 )
@@ -72,6 +74,7 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True):
         V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],
         iterations=opts["iterations"], free_unmoved_lines=opts["free_unmoved"],
         anchors=shape_keys.anchor_vertices(mesh_obj, opts["anchor_group"]), roi_distance=opts["roi"],
+        roi_regions=opts.get("roi_regions", False),
         topology=topo, require_moved=require_moved, X0=shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
         if opts["method"] == "arap" else None,
     )

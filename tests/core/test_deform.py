@@ -281,3 +281,16 @@ def test_region_of_interest_anchors_and_free_unmoved_lines():
     assert np.array_equal(r.X[anchors], V[anchors])
     r = deform_to_curves(V, F, free_unmoved_lines=True, method="laplacian_cotan", **kw)
     assert r.n_anchors == 0 and r.n_handles == int(np.sum(cur == ring))
+
+
+def test_region_of_interest_by_touched_regions():
+    V, F, res, pos, edges, t, cur = two_bumps()
+    ring = next(i for i, ln in enumerate(res.lines) if ln.kind == "valley" and ln.points[:, 0].mean() > 0)
+    moved = pos.copy()
+    moved[cur == ring] += [0.0, 0.0, 0.05]
+    r = deform_to_curves(V, F, position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur, roi_regions=True,
+                         method="laplacian_cotan", cache=FactorCache())
+    left_bump = np.linalg.norm(V[:, :2] - [-0.7, 0], axis=1) < 0.3  # another region, untouched
+    assert np.array_equal(r.X[left_bump], V[left_bump])
+    right = np.linalg.norm(V[:, :2] - [0.7, 0], axis=1) < 0.3
+    assert np.abs(r.X[right] - V[right]).max() > 0.01
