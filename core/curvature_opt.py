@@ -25,7 +25,13 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .curvature_tensor import CurvatureTopology, curvature_energy, tensor_curvatures
+from .curvature_tensor import (
+    CurvatureTopology,
+    _face_cross,
+    _scatter_face_cross_grad,
+    curvature_energy,
+    tensor_curvatures,
+)
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian
 from .mesh import face_normals_areas
@@ -84,7 +90,7 @@ def optimize_curvature(
     k_pc: float = 1.0,
     k_conf: float = 1.0,
     max_iterations: int = 200,
-    tol: float = 1e-8,
+    tol: float = 1e-6,
     memory: int = 10,
     smooth_energy: bool = False,
     progress: Callable[[int, float], bool | None] | None = None,
@@ -119,18 +125,13 @@ def optimize_curvature(
         Epc, Gpc = curvature_energy(X, topo, a, b, w, smooth=smooth_energy)
         LX = Lr @ X
         ED = 0.5 * float(np.sum(X * LX))
-        m = np.cross(X[F[:, 1]] - X[F[:, 0]], X[F[:, 2]] - X[F[:, 0]])
+        m, aa, bb = _face_cross(X, F)
         mlen = np.linalg.norm(m, axis=1)
         Ec = ED - 0.5 * float(mlen.sum())
         # gradient of the deformed area: d|m|/2 = mu . dm / 2
         gm = 0.5 * m / np.maximum(mlen, 1e-300)[:, None]
         GA = np.zeros_like(X)
-        aa = X[F[:, 1]] - X[F[:, 0]]
-        bb = X[F[:, 2]] - X[F[:, 0]]
-        ga, gb = np.cross(bb, gm), np.cross(gm, aa)
-        for k, g in ((1, ga), (2, gb), (0, -(ga + gb))):
-            for c in range(3):
-                GA[:, c] += np.bincount(F[:, k], g[:, c], minlength=n)
+        _scatter_face_cross_grad(GA, F, aa, bb, gm)
         E = k_pc * Epc + k_conf * Ec / h2
         G = k_pc * Gpc + k_conf * (LX - GA) / h2
         if soft_w is not None:

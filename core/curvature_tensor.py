@@ -41,6 +41,7 @@ class CurvatureTopology:
     f2: np.ndarray
     n: int
     face_to_vertex: sp.csr_matrix  # (n, m) with ones: sums over incident faces
+    edge_to_vertex: sp.csr_matrix  # (n, k) with ones at both ends of every interior edge
 
     @classmethod
     def build(cls, F: np.ndarray, n: int) -> CurvatureTopology:
@@ -61,20 +62,37 @@ class CurvatureTopology:
         h = np.nonzero(first)[0]
         t = twin[h]
         f2v = sp.csr_matrix((np.ones(3 * m), (F.ravel(), he_face)), shape=(n, m))
+        k = len(h)
+        e2v = sp.csr_matrix((np.ones(2 * k), (np.concatenate([he_from[h], he_to[h]]), np.tile(np.arange(k), 2))),
+                            shape=(n, k))
         return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t],
-                   n=n, face_to_vertex=f2v)
+                   n=n, face_to_vertex=f2v, edge_to_vertex=e2v)
+
+
+def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Row-wise cross product of (k, 3) arrays (faster than np.cross for this shape)."""
+    out = np.empty_like(a)
+    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
+    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
+    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
+    return out
+
+
+def _take(A: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    return np.take(A, idx, axis=0)
 
 
 def _face_cross(X, F):
-    a = X[F[:, 1]] - X[F[:, 0]]
-    b = X[F[:, 2]] - X[F[:, 0]]
-    return np.cross(a, b), a, b
+    x0 = _take(X, F[:, 0])
+    a = _take(X, F[:, 1]) - x0
+    b = _take(X, F[:, 2]) - x0
+    return _cross(a, b), a, b
 
 
 def _scatter_face_cross_grad(G, F, a, b, gm):
     """Add d(gm . m_f)/dX for m_f = a x b, a = x1 - x0, b = x2 - x0, into G (n, 3)."""
-    ga = np.cross(b, gm)  # d(gm . (a x b))/da = b x gm
-    gb = np.cross(gm, a)
+    ga = _cross(b, gm)  # d(gm . (a x b))/da = b x gm
+    gb = _cross(gm, a)
     n = len(G)
     for k, g in ((1, ga), (2, gb), (0, -(ga + gb))):
         for c in range(3):
@@ -97,18 +115,16 @@ def tensor_curvatures(X: np.ndarray, topo: CurvatureTopology, *, with_parts: boo
     nv = topo.face_to_vertex @ m
     N, nlen = _unit(nv)
     # dihedral angles of interior edges
-    e = X[topo.e1] - X[topo.e0]
+    e = _take(X, topo.e1) - _take(X, topo.e0)
     eu, elen = _unit(e)
-    n1, n2 = mu[topo.f1], mu[topo.f2]
-    sinb = np.einsum("ij,ij->i", np.cross(n1, n2), eu)
+    n1, n2 = _take(mu, topo.f1), _take(mu, topo.f2)
+    sinb = np.einsum("ij,ij->i", _cross(n1, n2), eu)
     cosb = np.einsum("ij,ij->i", n1, n2)
     beta = np.arctan2(sinb, cosb)
     c = beta / (2.0 * elen)
-    E3 = c[:, None, None] * e[:, :, None] * e[:, None, :]
-    W = np.zeros((topo.n, 3, 3))
-    flat = E3.reshape(-1, 9)
-    for k in range(9):
-        W.reshape(-1, 9)[:, k] = np.bincount(topo.e0, flat[:, k], topo.n) + np.bincount(topo.e1, flat[:, k], topo.n)
+    ce = c[:, None] * e
+    E3 = (ce[:, :, None] * e[:, None, :]).reshape(-1, 9)
+    W = (topo.edge_to_vertex @ E3).reshape(-1, 3, 3)
     T = W / np.maximum(Av, 1e-300)[:, None, None]
     P = np.eye(3)[None] - N[:, :, None] * N[:, None, :]
     M = P @ T @ P
@@ -166,7 +182,7 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
     gA = -np.einsum("nij,nij->n", GT, T) / Aclip + weight * Ev
     # W = sum_e beta/(2|e|) e e^T over edges at both ends: Gamma_e = GW_i + GW_j
     e, eu, elen, beta = p["e"], p["eu"], p["elen"], p["beta"]
-    Gam = GW[topo.e0] + GW[topo.e1]
+    Gam = (topo.edge_to_vertex.T @ GW.reshape(-1, 9)).reshape(-1, 3, 3)
     Gamma_e = np.einsum("nij,nj->ni", Gam, e)
     ge = np.einsum("ni,ni->n", e, Gamma_e)
     grad_e = (beta / elen)[:, None] * Gamma_e - (beta * ge / (2 * elen**3))[:, None] * e
@@ -175,8 +191,8 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
     dbeta = ge / (2 * elen)
     # beta = atan2((n1 x n2).e_hat, n1.n2): dbeta/dn1 = cos (n2 x e_hat) - sin n2, dbeta/dn2 = cos (e_hat x n1) - sin n1
     n1, n2, sinb, cosb = p["n1"], p["n2"], p["sinb"], p["cosb"]
-    gn1 = dbeta[:, None] * (cosb[:, None] * np.cross(n2, eu) - sinb[:, None] * n2)
-    gn2 = dbeta[:, None] * (cosb[:, None] * np.cross(eu, n1) - sinb[:, None] * n1)
+    gn1 = dbeta[:, None] * (cosb[:, None] * _cross(n2, eu) - sinb[:, None] * n2)
+    gn2 = dbeta[:, None] * (cosb[:, None] * _cross(eu, n1) - sinb[:, None] * n1)
     mu, mlen = p["mu"], p["mlen"]
     m_count = len(topo.F)
     gmu = np.zeros((m_count, 3))
