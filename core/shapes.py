@@ -194,3 +194,14 @@ def capped_cylinder_distance(P: np.ndarray, radius: float = 1.0, height: float =
     outside = np.sqrt(np.maximum(dr, 0) ** 2 + np.maximum(dz, 0) ** 2)
     inside = np.minimum(np.maximum(dr, dz), 0)
     return np.abs(outside + inside)
+
+
+def rounded_box(n: int, p: float = 6.0, size=(1.0, 1.0, 1.0), *, seed: int = 0):
+    """Superellipsoid |x/a|^p + |y/b|^p + |z/c|^p = 1 (a rounded box with gently curved faces
+    and rounded edges for p ~ 4-8), about n vertices; the sphere lattice is mapped radially onto
+    the surface and triangulated by its convex hull."""
+    S = fibonacci_sphere(n, seed=seed)
+    a = np.asarray(size, float)
+    r = (np.sum(np.abs(S / a) ** p, axis=1)) ** (-1.0 / p)
+    V = S * r[:, None]
+    return V, _hull_faces(V)
