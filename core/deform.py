@@ -31,7 +31,7 @@ from .laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
 from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 from .solvers import SPDSolver, array_key
 
-__all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "arap_energy", "WEIGHTS"]
+__all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "WEIGHTS"]
 
 WEIGHTS = ("cotan", "uniform")
 
@@ -168,19 +168,6 @@ class LaplacianDeformer(_Base):
         return self._assemble(self._solve_with(self.b, np.asarray(targets, float), tol=tol, max_iter=max_iter))
 
 
-def arap_energy(V: np.ndarray, X: np.ndarray, IJ: np.ndarray, w: np.ndarray, R: np.ndarray | None = None) -> float:
-    """ARAP energy 1/2 sum_edges w_ij |x_ij - R_i v_ij|^2 + |x_ij - R_j v_ij|^2 (both directions,
-    = 1/4 sum_i sum_j with the symmetric w); R defaults to the optimal rotations."""
-    i, j = IJ[:, 0], IJ[:, 1]
-    ev = V[i] - V[j]
-    ex = X[i] - X[j]
-    if R is None:
-        R = _optimal_rotations(V, X, IJ, w)
-    ri = np.einsum("nab,nb->na", R[i], ev)
-    rj = np.einsum("nab,nb->na", R[j], ev)
-    return float(0.5 * np.sum(w * (np.sum((ex - ri) ** 2, 1) + np.sum((ex - rj) ** 2, 1))) * 0.5)
-
-
 def _edge_cot_weights(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Undirected edges (k, 2) and their ARAP weights w_ij = max((cot a + cot b) / 2, 0).
 
@@ -192,20 +179,6 @@ def _edge_cot_weights(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndar
     n = len(V)
     key, inv = np.unique(IJ[:, 0] * n + IJ[:, 1], return_inverse=True)
     return np.stack([key // n, key % n], 1), np.maximum(np.bincount(inv.ravel(), w), 0.0)
-
-
-def _covariances(V, X, IJ, w, inc):
-    ev = V[IJ[:, 0]] - V[IJ[:, 1]]
-    ex = X[IJ[:, 0]] - X[IJ[:, 1]]
-    P = (w[:, None, None] * ex[:, :, None] * ev[:, None, :]).reshape(-1, 9)  # x v^T: tr(R^T S)
-    return (inc @ P).reshape(-1, 3, 3)
-
-
-def _optimal_rotations(V, X, IJ, w):
-    n = len(V)
-    inc = sp.csr_matrix((np.ones(2 * len(IJ)), (IJ.T.ravel(), np.tile(np.arange(len(IJ)), 2))),
-                        shape=(n, len(IJ)))
-    return closest_rotations(_covariances(V, X, IJ, w, inc))
 
 
 class ARAPDeformer(_Base):
@@ -226,8 +199,6 @@ class ARAPDeformer(_Base):
                           shape=(n, n)).tocsr()
         L = (sp.diags(np.asarray(W.sum(1)).ravel()) - W).tocsr()
         super().__init__(sysd, L, normal=False, backend=backend, hard=hard)
-        self.W = W
-        self.Vc = V - V.mean(axis=0)
         self.ev = np.take(V, i, axis=0) - np.take(V, j, axis=0)
         # Per rest-edge-vector component b, with c_ij = w_ij (v_i - v_j)_b over directed pairs:
         #   S_i[:, b] = sum_j c_ij (x_i - x_j)          -> S[:, :, b] = M_b @ X

@@ -6,15 +6,15 @@ S = U Sigma V^T (Kabsch; Sorkine & Alexa 2007, §3). V and Sigma^2 come from cyc
 sweeps on S^T S; U's first two columns from S V by Gram-Schmidt, u3 = u1 x u2 and
 v3 = v1 x v2, which gives det(R) = +1 directly and stays well defined for rank-2 S (flat
 neighbourhoods). Everything runs on structure-of-arrays copies of the 3 x 3 entries, so each
-step is one contiguous vector operation over the batch; a previous eigenbasis can warm-start
-the sweeps (ARAP iterations change the rotations little).
+step is one contiguous vector operation over the batch. ``improve_rotations`` is the cheap
+warm-started variant ARAP uses after its first iteration.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["closest_rotations", "sym_eig3"]
+__all__ = ["closest_rotations", "improve_rotations", "rotations_to_quaternions"]
 
 _PAIRS = ((0, 1, 2), (0, 2, 1), (1, 2, 0))
 
@@ -47,18 +47,6 @@ def _jacobi(a: dict, v: list, sweeps: int) -> None:
                     v[3 * k + q] = s * vp + c * vq
 
 
-def sym_eig3(A: np.ndarray, sweeps: int = 5) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenvalues (n, 3), descending, and eigenvectors (n, 3, 3) (columns) of symmetric A."""
-    a = {(i, j): np.ascontiguousarray(A[:, i, j]) for i in range(3) for j in range(i, 3)}
-    n = len(A)
-    v = [np.ones(n) if i == j else np.zeros(n) for i in range(3) for j in range(3)]
-    _jacobi(a, v, sweeps)
-    lam = np.stack([a[(0, 0)], a[(1, 1)], a[(2, 2)]], axis=1)
-    V = np.stack(v, axis=1).reshape(n, 3, 3)
-    order = np.argsort(-lam, axis=1)
-    return np.take_along_axis(lam, order, axis=1), np.take_along_axis(V, order[:, None, :], axis=2)
-
-
 def _cross(a, b):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
@@ -72,43 +60,23 @@ def _normalise(a):
 CHUNK = 4096  # cache-sized blocks: temporaries stay in L2 instead of fresh pages
 
 
-def closest_rotations(S: np.ndarray, basis: np.ndarray | None = None, sweeps: int | None = None,
-                      return_basis: bool = False):
-    """R (n, 3, 3) in SO(3) maximising tr(R^T S) for each S (n, 3, 3).
-
-    ``basis`` (n, 3, 3), an orthonormal eigenbasis of a nearby S^T S (the previous call's, from
-    ``return_basis=True``), warm-starts the Jacobi sweeps: 2 sweeps then suffice (5 cold).
-    """
+def closest_rotations(S: np.ndarray, sweeps: int = 5) -> np.ndarray:
+    """R (n, 3, 3) in SO(3) maximising tr(R^T S) for each S (n, 3, 3) (exact: Jacobi sweeps)."""
     n = len(S)
     R = np.empty((n, 3, 3))
-    B = np.empty((n, 3, 3)) if return_basis else None
     for s0 in range(0, n, CHUNK):
         sl = slice(s0, min(n, s0 + CHUNK))
-        out = _block(S[sl], None if basis is None else basis[sl], sweeps, return_basis)
-        if return_basis:
-            R[sl], B[sl] = out
-        else:
-            R[sl] = out
-    return (R, B) if return_basis else R
+        R[sl] = _block(S[sl], sweeps)
+    return R
 
 
-def _block(S, basis, sweeps, return_basis):
+def _block(S, sweeps):
     n = len(S)
     s = [np.ascontiguousarray(S[:, i, j]) for i in range(3) for j in range(3)]  # row-major SoA
     # A = S^T S
     a = {(i, j): s[i] * s[j] + s[3 + i] * s[3 + j] + s[6 + i] * s[6 + j] for i in range(3) for j in range(i, 3)}
-    if basis is not None:  # A <- B^T A B, then V = B V'
-        b = [np.ascontiguousarray(basis[:, i, j]) for i in range(3) for j in range(3)]
-
-        def A_(i, j):
-            return a[(i, j) if i <= j else (j, i)]
-
-        AB = [sum(A_(i, k) * b[3 * k + j] for k in range(3)) for i in range(3) for j in range(3)]
-        a = {(i, j): sum(b[3 * k + i] * AB[3 * k + j] for k in range(3)) for i in range(3) for j in range(i, 3)}
     v = [np.ones(n) if i == j else np.zeros(n) for i in range(3) for j in range(3)]
-    _jacobi(a, v, sweeps if sweeps is not None else (2 if basis is not None else 5))
-    if basis is not None:
-        v = [sum(b[3 * i + k] * v[3 * k + j] for k in range(3)) for i in range(3) for j in range(3)]
+    _jacobi(a, v, sweeps)
     lam = np.stack([a[(0, 0)], a[(1, 1)], a[(2, 2)]], axis=1)
     order = np.argsort(-lam, axis=1)
     # eigenvector columns of the two largest eigenvalues: v[3 * i + j] is component i of column j
@@ -133,11 +101,6 @@ def _block(S, basis, sweeps, return_basis):
         for j in range(3):
             R[:, i, j] = u1[i] * v1[j] + u2[i] * v2[j] + u3[i] * v3[j]
     R[s1 <= 1e-300] = np.eye(3)
-    if return_basis:
-        B = np.empty((n, 3, 3))
-        for i in range(3):
-            B[:, i, 0], B[:, i, 1], B[:, i, 2] = v1[i], v2[i], v3[i]
-        return R, B
     return R
 
 
