@@ -61,8 +61,12 @@ def resolve_objects(context) -> tuple[bpy.types.Object, bpy.types.Object]:
     return ob, fo
 
 
-def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True):
-    """Read -> core.deform_to_curves -> shape key. Returns the core result."""
+def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cache: dict | None = None):
+    """Read -> core.deform_to_curves -> shape key. Returns the core result.
+
+    ``anchor_cache`` (the live preview's) keeps the anchor group's vertices between updates:
+    Blender has no bulk reader for vertex-group weights, so reading them loops over vertices.
+    """
     me = mesh_obj.data
     V, F, topo = mesh_io.read_mesh(me)
     bound = feat_obj.data.get("crest_mesh_topology")
@@ -73,13 +77,24 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True):
     res = deform_to_curves(
         V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],
         iterations=opts["iterations"], free_unmoved_lines=opts["free_unmoved"],
-        anchors=shape_keys.anchor_vertices(mesh_obj, opts["anchor_group"]), roi_distance=opts["roi"],
+        anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
         roi_regions=opts.get("roi_regions", False),
         topology=topo, require_moved=require_moved, X0=shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
         if opts["method"] == "arap" else None,
     )
     shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
     return res
+
+
+def _anchors(mesh_obj, group: str, topo: str, cache: dict | None):
+    if cache is None:
+        return shape_keys.anchor_vertices(mesh_obj, group)
+    vg = mesh_obj.vertex_groups.get(group) if group else None
+    key = (mesh_obj.name, group, topo, vg.index if vg is not None else -1)
+    if key not in cache:
+        cache.clear()
+        cache[key] = shape_keys.anchor_vertices(mesh_obj, group)
+    return cache[key]
 
 
 @deform_props
@@ -109,6 +124,7 @@ class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
 _busy = False
 LIVE_STATS = {"updates": 0, "errors": 0, "last_error": ""}
 _last_positions: dict[str, int] = {}  # feature data name -> hash of the positions last solved
+_live_anchors: dict = {}  # anchor vertices per (mesh, group, topology) while live
 
 
 def _settings(scene):
@@ -141,7 +157,8 @@ def live_update(scene, depsgraph):
                     continue  # selection or mode change: nothing moved since the last solve
                 _last_positions[ob.data.name] = sig
                 try:
-                    run(bpy.context, mesh_obj, ob, {k: getattr(s, k) for k in OPTION_NAMES}, require_moved=False)
+                    run(bpy.context, mesh_obj, ob, {k: getattr(s, k) for k in OPTION_NAMES}, require_moved=False,
+                        anchor_cache=_live_anchors)
                     LIVE_STATS["updates"] += 1
                 except CrestlineError as ex:
                     LIVE_STATS["errors"] += 1
@@ -150,10 +167,17 @@ def live_update(scene, depsgraph):
         _busy = False
 
 
+def live_toggled(_settings, _context) -> None:
+    """Toggling Live starts afresh: the anchor group and positions are read again."""
+    _live_anchors.clear()
+    _last_positions.clear()
+
+
 @persistent
 def on_load(*_args):
     DEFAULT_CACHE.clear()
     _last_positions.clear()
+    _live_anchors.clear()
     arm_live()
 
 

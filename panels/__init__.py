@@ -13,8 +13,9 @@ class CrestlineSettings(bpy.types.PropertyGroup):
     """Scene-level defaults that the sidebar buttons pass to the operators."""
 
     live: bpy.props.BoolProperty(
-        name="Live", default=False,
-        description="Re-deform the mesh on every edit of its feature curves (cached factorisation)")
+        name="Live", default=False, update=deform.live_toggled,
+        description="Re-deform the mesh on every edit of its feature curves (cached factorisation); the "
+                    "anchor group is read when Live is switched on")
 
 
 def draw_fields(layout, settings, names) -> None:
