@@ -28,6 +28,7 @@ from scipy.sparse import csgraph
 from .binding import rows_matrix
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
+from .mesh import face_edges, vertex_adjacency
 from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 from .solvers import SPDSolver, array_key
 
@@ -63,9 +64,7 @@ class DeformSystem:
 
 def _check_components(F: np.ndarray, n: int, free: np.ndarray, C: sp.csr_matrix, fixed: np.ndarray) -> None:
     """Every connected component of free vertices needs a constraint or a fixed neighbour."""
-    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
-    ncomp, lab = csgraph.connected_components(A + A.T, directed=False)
+    ncomp, lab = csgraph.connected_components(vertex_adjacency(F, n), directed=False)
     held = np.zeros(ncomp, dtype=bool)
     if C.nnz:
         held[lab[C.indices]] = True
@@ -155,8 +154,7 @@ class LaplacianDeformer(_Base):
         if weights not in WEIGHTS:
             raise OptionError(f"weights must be one of {WEIGHTS}, not {weights!r}")
         n = len(sysd.V)
-        E = np.unique(np.sort(np.concatenate([sysd.F[:, [0, 1]], sysd.F[:, [1, 2]], sysd.F[:, [2, 0]]]), 1), axis=0)
-        L = uniform_laplacian(n, E) if weights == "uniform" else cotangent_laplacian(sysd.V, sysd.F)
+        L = uniform_laplacian(n, face_edges(sysd.F)) if weights == "uniform" else cotangent_laplacian(sysd.V, sysd.F)
         self.weights = weights
         super().__init__(sysd, L, normal=True, backend=backend, hard=hard)
         self.delta = L @ sysd.V  # rest Laplacian coordinates

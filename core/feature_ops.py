@@ -19,16 +19,11 @@ from scipy.spatial import cKDTree
 
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
+from .mesh import vertex_adjacency
 
 __all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
 
 FEATURE_OPS = ("sharpen", "blur", "erase")
-
-
-def _adjacency(F: np.ndarray, n: int) -> sp.csr_matrix:
-    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
-    return ((A + A.T) > 0).astype(float).tocsr()
 
 
 def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width: float = 3.0,
@@ -50,7 +45,7 @@ def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, wi
         new_own = own * (1 + (s - 1) * phi)
         a, b = (new_own, k2) if kind == "ridge" else (k1, new_own)
     else:
-        A = _adjacency(F, n)
+        A = vertex_adjacency(F, n)
         deg = np.maximum(np.asarray(A.sum(1)).ravel(), 1)
         if op == "blur":
             sm1, sm2 = k1.copy(), k2.copy()

@@ -16,7 +16,8 @@ import scipy.sparse as sp
 
 from .errors import DegenerateFaceError, MeshError
 
-__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "face_normals_areas"]
+__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "face_normals_areas", "face_edges",
+           "vertex_adjacency"]
 
 
 def triangulate_polygons(loop_vertices: np.ndarray, loop_totals: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +60,19 @@ def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nda
         N = c / dbl[:, None]
     N[dbl == 0] = 0.0
     return N, 0.5 * dbl
+
+
+def face_edges(F: np.ndarray) -> np.ndarray:
+    """(k, 2) unique undirected edges of the triangles F, ``E[:, 0] < E[:, 1]``."""
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    return np.unique(np.sort(he, axis=1), axis=0)
+
+
+def vertex_adjacency(F: np.ndarray, n: int) -> sp.csr_matrix:
+    """Symmetric (n, n) 0/1 float adjacency of the triangles' vertices."""
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    A = sp.coo_matrix((np.ones(len(he)), (he[:, 0], he[:, 1])), shape=(n, n)).tocsr()
+    return ((A + A.T) > 0).astype(float).tocsr()
 
 
 @dataclass

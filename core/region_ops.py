@@ -12,6 +12,7 @@ import numpy as np
 
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
+from .mesh import vertex_adjacency
 
 __all__ = ["REGION_OPS", "region_targets", "edit_region"]
 
@@ -34,11 +35,7 @@ def region_targets(k1: np.ndarray, k2: np.ndarray, op: str, s: float = 1.0) -> t
 
 def _rings_from(F: np.ndarray, n: int, seeds: np.ndarray, rings: int) -> np.ndarray:
     """(n,) bool: vertices within ``rings`` edge hops of the seed vertices."""
-    import scipy.sparse as sp
-
-    E = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    A = sp.coo_matrix((np.ones(len(E)), (E[:, 0], E[:, 1])), shape=(n, n)).tocsr()
-    A = ((A + A.T) > 0).astype(float)
+    A = vertex_adjacency(F, n)
     mark = seeds.astype(float)
     for _ in range(rings):
         mark = mark + A @ mark

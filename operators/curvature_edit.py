@@ -45,10 +45,7 @@ def _report(op, mesh_obj, res, t0, what):
 
 def _read(context):
     mesh_obj, fo = resolve_objects(context)
-    V, F, topo = mesh_io.read_mesh(mesh_obj.data)
-    if fo.data.get("crest_mesh_topology", topo) != topo:
-        raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted: "
-                             "run Extract Feature Lines again")
+    V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
     return mesh_obj, fo, V, F
 
 
@@ -148,14 +145,11 @@ class _RegionEdit:
     def execute(self, context):
         t0 = time.perf_counter()
         try:
-            mesh_obj, fo, V, F = _read(context)
-            if mesh_obj.mode == "EDIT":
-                mesh_obj.update_from_editmode()
+            mesh_obj, fo = resolve_objects(context)  # flushes a mesh Edit Mode, selection included
             me = mesh_obj.data
-            lv, tot = mesh_io.read_polygons(me)
-            starts = np.concatenate([[0], np.cumsum(tot)[:-1]])
+            V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
             flines = feature_lines(fo.data)
-            tri_region, poly_region = segment_by_lines(V, np.split(lv, starts[1:]), flines)
+            tri_region, poly_region = segment_by_lines(V, polys, flines)
             if self.region >= 0:
                 wanted = [self.region]
             else:
@@ -166,9 +160,6 @@ class _RegionEdit:
                 wanted = np.unique(poly_region[sel]).tolist()
             if max(wanted) > tri_region.max():
                 raise CrestlineError(f"region {max(wanted)} does not exist ({tri_region.max() + 1} regions)")
-            from ..core.mesh import triangulate_polygons
-
-            Ft, tri_src = triangulate_polygons(lv, tot)
             X = _current_shape(mesh_obj)
             line_vertices = [np.unique(ln.edges) for ln in flines]
             res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),

@@ -27,10 +27,23 @@ def read_feature_points(cv: bpy.types.Curves) -> dict[str, np.ndarray]:
     rest = _attr(cv, "crest_rest", 3, np.float32, "vector", default=pos.astype(np.float32)).astype(np.float64)
     edges = _attr(cv, "crest_edge", 2, np.int32, "value", default=np.zeros((n, 2), np.int32)).astype(np.int64)
     t = _attr(cv, "crest_t", 1, np.float32, "value", default=np.zeros(n, np.float32)).astype(np.float64)
+    curve = np.repeat(np.arange(len(cv.curves)), np.diff(curve_offsets(cv)))
+    return {"position": pos, "rest": rest, "edges": edges, "t": t, "curve_of_point": curve}
+
+
+def curve_offsets(cv: bpy.types.Curves) -> np.ndarray:
+    """(c + 1,) first point of every curve, then the point count."""
     offs = np.empty(len(cv.curves) + 1, dtype=np.int32)
     cv.curve_offset_data.foreach_get("value", offs)
-    curve = np.repeat(np.arange(len(cv.curves)), np.diff(offs))
-    return {"position": pos, "rest": rest, "edges": edges, "t": t, "curve_of_point": curve}
+    return offs
+
+
+def curve_cyclic(cv: bpy.types.Curves) -> np.ndarray:
+    """(c,) bool: closed curves."""
+    cyc = np.zeros(len(cv.curves), bool)
+    if "cyclic" in cv.attributes:
+        cv.attributes["cyclic"].data.foreach_get("value", cyc)
+    return cyc
 
 
 def positions_signature(cv: bpy.types.Curves) -> int:

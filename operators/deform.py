@@ -67,12 +67,7 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor
     ``anchor_cache`` (the live preview's) keeps the anchor group's vertices between updates:
     Blender has no bulk reader for vertex-group weights, so reading them loops over vertices.
     """
-    me = mesh_obj.data
-    V, F, topo = mesh_io.read_mesh(me)
-    bound = feat_obj.data.get("crest_mesh_topology")
-    if bound is not None and bound != topo:
-        raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted (the topology "
-                             "changed): run Extract Feature Lines again")
+    V, F, topo = mesh_io.read_bound_mesh(mesh_obj, feat_obj)
     pts = curves_io.read_feature_points(feat_obj.data)
     res = deform_to_curves(
         V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],

@@ -8,7 +8,7 @@ import zlib
 
 import numpy as np
 
-from ..core import triangulate_polygons
+from ..core import CrestlineError, triangulate_polygons
 
 TOPOLOGY_CHANGING = {
     "ARRAY", "BEVEL", "BOOLEAN", "BUILD", "DECIMATE", "EDGE_SPLIT", "NODES", "MASK", "MIRROR",
@@ -73,11 +73,27 @@ def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
     return f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
 
 
-def read_mesh(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray, str]:
-    """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read."""
+def read_mesh(me: bpy.types.Mesh, *, with_polygons: bool = False):
+    """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read; with
+    ``with_polygons`` also the polygons (list of corner arrays) and each triangle's polygon."""
     lv, tot = read_polygons(me)
-    F, _ = triangulate_polygons(lv, tot)
-    return read_vertices(me), F, _topology_hash(me, lv, tot)
+    F, tri_src = triangulate_polygons(lv, tot)
+    out = (read_vertices(me), F, _topology_hash(me, lv, tot))
+    if with_polygons:
+        starts = np.concatenate([[0], np.cumsum(tot)[:-1]]).astype(np.int64)
+        polys = np.split(lv, starts[1:]) if len(tot) else []
+        out = (*out, polys, tri_src)
+    return out
+
+
+def read_bound_mesh(mesh_obj: bpy.types.Object, feat_obj: bpy.types.Object, *, with_polygons: bool = False):
+    """``read_mesh`` of the mesh, checked against the topology its feature lines were bound to."""
+    out = read_mesh(mesh_obj.data, with_polygons=with_polygons)
+    bound = feat_obj.data.get("crest_mesh_topology")
+    if bound is not None and bound != out[2]:
+        raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted (the topology "
+                             "changed): run Extract Feature Lines again")
+    return out
 
 
 def read_triangles(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:

@@ -22,11 +22,7 @@ REGION_ATTR = "crest_region"
 def feature_lines(cv) -> list[SimpleNamespace]:
     """The feature object's curves as line records (bound points only)."""
     pts = curves_io.read_feature_points(cv)
-    offs = np.empty(len(cv.curves) + 1, np.int32)
-    cv.curve_offset_data.foreach_get("value", offs)
-    cyc = np.zeros(len(cv.curves), bool)
-    if "cyclic" in cv.attributes:
-        cv.attributes["cyclic"].data.foreach_get("value", cyc)
+    offs, cyc = curves_io.curve_offsets(cv), curves_io.curve_cyclic(cv)
     lines = []
     for c in range(len(cv.curves)):  # one record per curve, not per point
         sl = slice(offs[c], offs[c + 1])
@@ -61,13 +57,7 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
             if was_edit:
                 bpy.ops.object.mode_set(mode="OBJECT")
             me = mesh_obj.data
-            V, F, topo = mesh_io.read_mesh(me)
-            if fo.data.get("crest_mesh_topology", topo) != topo:
-                raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted: "
-                                     "run Extract Feature Lines again")
-            lv, tot = mesh_io.read_polygons(me)
-            starts = np.concatenate([[0], np.cumsum(tot)[:-1]])
-            polys = np.split(lv, starts[1:]) if len(tot) else []
+            V, _, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
             _, poly_region = segment_by_lines(V, polys, feature_lines(fo.data), gap=self.gap,
                                               min_faces=self.min_faces)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
@@ -177,11 +167,7 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
             P = np.empty(len(cv.points) * 3, np.float32)
             cv.attributes["position"].data.foreach_get("vector", P)
             P = P.reshape(-1, 3).astype(np.float64)
-            offs = np.empty(len(cv.curves) + 1, np.int32)
-            cv.curve_offset_data.foreach_get("value", offs)
-            cyc = np.zeros(len(cv.curves), bool)
-            if "cyclic" in cv.attributes:
-                cv.attributes["cyclic"].data.foreach_get("value", cyc)
+            offs, cyc = curves_io.curve_offsets(cv), curves_io.curve_cyclic(cv)
             try:
                 for c in np.nonzero(sel)[0]:  # one iteration per selected curve
                     sl = slice(offs[c], offs[c + 1])

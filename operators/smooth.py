@@ -70,9 +70,7 @@ def selected_curves(cv) -> np.ndarray:
         return out
     pts = np.empty(len(cv.points), dtype=bool)
     sel.data.foreach_get("value", pts)
-    offs = np.empty(nc + 1, np.int32)
-    cv.curve_offset_data.foreach_get("value", offs)
-    return np.add.reduceat(pts, offs[:-1]) > 0 if len(pts) else np.zeros(nc, dtype=bool)
+    return np.add.reduceat(pts, curves_io.curve_offsets(cv)[:-1]) > 0 if len(pts) else np.zeros(nc, dtype=bool)
 
 
 @smooth_props
@@ -88,11 +86,7 @@ class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
         t0 = time.perf_counter()
         try:
             mesh_obj, fo = resolve_objects(context)
-            me = mesh_obj.data
-            V, F, topo = mesh_io.read_mesh(me)
-            if fo.data.get("crest_mesh_topology", topo) != topo:
-                raise CrestlineError(f"'{mesh_obj.name}' was edited after its feature lines were extracted: "
-                                     "run Extract Feature Lines again")
+            V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
             pts = curves_io.read_feature_points(fo.data)
             cur = pts["curve_of_point"]
             use = np.ones(len(fo.data.curves), dtype=bool)
