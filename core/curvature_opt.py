@@ -85,7 +85,9 @@ def optimize_curvature(
     weight: np.ndarray | None = None,
     pinned: np.ndarray | None = None,
     soft: np.ndarray | None = None,
+    points: tuple[sp.spmatrix, np.ndarray] | None = None,
     k_pos: float = 1e3,
+    k_tangent: float = 0.0,
     reference: np.ndarray | None = None,
     k_pc: float = 1.0,
     k_conf: float = 1.0,
@@ -99,6 +101,8 @@ def optimize_curvature(
 
     ``soft`` vertex indices are held at their start positions by the soft term
     k_pos * sum_i A_i |x_i - x0_i|^2 / (A h^2) (Zhou et al. eq. 6) instead of hard pins.
+    ``points`` = (C (p, n), P (p, 3)) holds surface points, e.g. feature-line points on their
+    edges (C from binding.rows_matrix), softly at P with the same normalisation (A_i = C M).
     ``weight`` (n,) selects the vertices with curvature targets (default all). ``reference``
     is the shape whose triangles the conformal term preserves (default X0). ``progress(it, E)``
     is called every iteration; returning True cancels (the start shape is then returned).
@@ -123,21 +127,32 @@ def optimize_curvature(
 
     def energy(X):
         Epc, Gpc = curvature_energy(X, topo, a, b, w, smooth=smooth_energy)
-        LX = Lr @ X
-        ED = 0.5 * float(np.sum(X * LX))
-        m, aa, bb = _face_cross(X, F)
-        mlen = np.linalg.norm(m, axis=1)
-        Ec = ED - 0.5 * float(mlen.sum())
-        # gradient of the deformed area: d|m|/2 = mu . dm / 2
-        gm = 0.5 * m / np.maximum(mlen, 1e-300)[:, None]
-        GA = np.zeros_like(X)
-        _scatter_face_cross_grad(GA, F, aa, bb, gm)
-        E = k_pc * Epc + k_conf * Ec / h2
-        G = k_pc * Gpc + k_conf * (LX - GA) / h2
+        E, G = k_pc * Epc, k_pc * Gpc
+        if k_conf > 0:
+            LX = Lr @ X
+            ED = 0.5 * float(np.sum(X * LX))
+            m, aa, bb = _face_cross(X, F)
+            mlen = np.linalg.norm(m, axis=1)
+            Ec = ED - 0.5 * float(mlen.sum())
+            # gradient of the deformed area: d|m|/2 = mu . dm / 2
+            gm = 0.5 * m / np.maximum(mlen, 1e-300)[:, None]
+            GA = np.zeros_like(X)
+            _scatter_face_cross_grad(GA, F, aa, bb, gm)
+            E += k_conf * Ec / h2
+            G = G + k_conf * (LX - GA) / h2
         if soft_w is not None:
             dX = X - X0
             E += float(np.sum(soft_w[:, None] * dX * dX))
             G = G + 2.0 * soft_w[:, None] * dX
+        if tan_w is not None:
+            dX = X - X0
+            dT = dX - np.sum(dX * N0v, axis=1, keepdims=True) * N0v
+            E += float(np.sum(tan_w[:, None] * dT * dT))
+            G = G + 2.0 * tan_w[:, None] * dT
+        if Cp is not None:
+            R = Cp @ X - Pp
+            E += float(np.sum(wp[:, None] * R * R))
+            G = G + 2.0 * (Cp.T @ (wp[:, None] * R))
         return E, G
 
     Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
@@ -147,6 +162,18 @@ def optimize_curvature(
         soft_w[np.asarray(soft, np.int64)] = k_pos * Mv[np.asarray(soft, np.int64)] / (Aref.sum() * h2)
         pin[np.asarray(soft, np.int64)] = False
         free = np.nonzero(~pin)[0]
+    Cp = Pp = wp = tan_w = N0v = None
+    if k_tangent > 0:
+        tan_w = k_tangent * Mv / (Aref.sum() * h2)
+        fn = face_normals_areas(X0, F)[0] * face_normals_areas(X0, F)[1][:, None]
+        N0v = np.stack([np.bincount(F.ravel(), np.repeat(fn[:, c], 3), minlength=n) for c in range(3)], 1)
+        N0v /= np.maximum(np.linalg.norm(N0v, axis=1, keepdims=True), 1e-300)
+    if points is not None and points[0].shape[0]:
+        Cp = sp.csr_matrix(points[0])
+        Pp = np.asarray(points[1], float).reshape(-1, 3)
+        if Cp.shape != (len(Pp), n):
+            raise OptionError(f"points: C is {Cp.shape}, expected ({len(Pp)}, {n})")
+        wp = k_pos * (abs(Cp) @ Mv) / (Aref.sum() * h2)
     # preconditioner on the free vertices
     t = time.perf_counter()
     Minv = sp.diags(1.0 / np.maximum(Mv, 1e-300))
@@ -154,6 +181,10 @@ def optimize_curvature(
          + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)).tocsr()
     if soft_w is not None:
         B = (B + sp.diags(2.0 * soft_w)).tocsr()
+    if Cp is not None:
+        B = (B + 2.0 * (Cp.T @ sp.diags(wp) @ Cp)).tocsr()
+    if tan_w is not None:
+        B = (B + sp.diags(2.0 * tan_w)).tocsr()
     Bff = B[free][:, free].tocsr()
     try:
         pre = SPDSolver(Bff)
@@ -239,6 +270,10 @@ def optimize_curvature(
     fold = int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0))
     pin_force = np.zeros(n)
     pin_force[pin] = np.linalg.norm(G[pin], axis=1)
+    diagnostics = {}
+    if Cp is not None:
+        diagnostics["point_drift_h"] = float(np.linalg.norm(Cp @ X - Pp, axis=1).max() / np.sqrt(h2))
     return OptimizeResult(X=X, converged=converged, cancelled=cancelled, iterations=it, energies=energies,
                           times=times, foldovers=fold, worst_angle_deg=float(_min_angles(X, F).min()),
-                          pin_force=pin_force, factor_seconds=fac, message=msg)
+                          pin_force=pin_force, factor_seconds=fac, message=msg,
+                          diagnostics=diagnostics)

@@ -1,35 +1,49 @@
-"""Restore the curvature of a deformed mesh (Zhou et al. 2011, Fig. 3).
+"""Restore the curvature of a deformed mesh (Zhou et al. 2011, §3.3 and Fig. 3).
 
-Targets: the tensor curvatures of the mesh before the deformation; the feature lines (and
-everything outside the active area) are pinned where the deformation put them; the
-pre-deformation triangles are the conformal reference. Cures the dents an ARAP edit leaves
-between lines.
+Targets: the tensor curvatures of the mesh before the deformation. The feature-line points
+are held softly where the deformation put them (eq. 6, on the points themselves, which lie
+on mesh edges, not on those edges' vertices); everything outside the active area is pinned.
+
+Mesh quality: the paper keeps triangles conformal to the pre-deformation ones. Between lines
+that moved apart the surface *must* stretch anisotropically to become flat again, and that
+term then buys conformality by bending: measured on two bumps pulled apart (tests), the
+flat region between them keeps 75 % of its dent at k_conf = 0.01 and still 27 % at 1e-4. The
+default therefore regularises with a weak tangential anchor instead (k_tangent: vertices
+slide little along the surface, normal motion is free): 97 % of the dent goes, the line
+points stay within 0.01 h. ``k_conf > 0`` brings the conformal term back (reference: the
+pre-deformation triangles).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from .binding import edge_rows, rows_matrix
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
+from .errors import OptionError
 
 __all__ = ["restore_curvature"]
 
 
-def restore_curvature(X: np.ndarray, F: np.ndarray, original: np.ndarray, *, pinned: np.ndarray,
-                      active: np.ndarray | None = None, k_conf: float = 0.01, **options) -> OptimizeResult:
-    """Optimise the deformed X towards the curvatures of ``original``.
+def restore_curvature(X: np.ndarray, F: np.ndarray, original: np.ndarray, *, line_edges: np.ndarray,
+                      line_t: np.ndarray, active: np.ndarray | None = None, k_conf: float = 0.0,
+                      k_tangent: float = 0.01, **options) -> OptimizeResult:
+    """Optimise the deformed X towards the curvatures of ``original`` (same topology).
 
-    ``k_conf`` is low by default: between lines that moved apart the triangles must stretch, so a
-    stiff conformal pull towards the original triangles wrinkles the surface (measured: with
-    k_conf = 1 the curvature deviation grows; with 0.01 it falls by 75 %).
-
-    ``pinned`` vertex indices (the lines' edge vertices) stay; ``active`` (n,) bool limits the
-    free vertices (default: all others).
+    ``line_edges`` (p, 2) and ``line_t`` (p,) bind the feature-line points to mesh edges; they
+    are held at their positions on X. ``active`` (n,) bool limits the free vertices (default
+    all); the others are pinned.
     """
     X = np.asarray(X, float)
-    a, b = target_curvatures(np.asarray(original, float), F)
+    original = np.asarray(original, float)
+    if original.shape != X.shape:
+        raise OptionError(f"the original shape has {len(original)} vertices, the deformed {len(X)}")
     n = len(X)
+    a, b = target_curvatures(original, F)
     free = np.ones(n, dtype=bool) if active is None else np.asarray(active, bool).copy()
-    free[np.asarray(pinned, np.int64)] = False
+    edges = np.asarray(line_edges, np.int64).reshape(-1, 2)
+    bound = edges[:, 0] != edges[:, 1]
+    C = rows_matrix(*edge_rows(edges[bound], np.asarray(line_t, float).ravel()[bound]), n)
     return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                              reference=original, k_conf=k_conf, **options)
+                              points=(C, C @ X), reference=original, k_conf=k_conf, k_tangent=k_tangent,
+                              **options)

@@ -222,24 +222,46 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     iterations: IntProperty(name="Iterations", default=400, min=1, max=2000)
     scope: EnumProperty(name="Active Area", default="all", items=[
-        ("all", "Whole Mesh", "Every vertex but the feature lines' may move"),
+        ("all", "Whole Mesh", "Every vertex may move; the feature lines are held where they are"),
+        ("regions", "Selected Regions", "Only the regions (Segment by Lines) under the faces selected in Edit Mode"),
     ])
+    conformal: FloatProperty(name="Conformal Weight", default=0.0, min=0.0, soft_max=1.0,
+                             description="Keep triangles similar to the undeformed ones (0: only a weak tangential "
+                                         "anchor; higher values fight the stretch a line move forces)")
 
     @classmethod
     def poll(cls, context):
         return context.active_object is not None
 
+    def _active(self, mesh_obj, fo, V, polys, tri_src):
+        if self.scope == "all":
+            return None
+        me = mesh_obj.data
+        sel = np.empty(len(me.polygons), bool)
+        me.polygons.foreach_get("select", sel)
+        if not sel.any():
+            raise CrestlineError("Active Area 'Selected Regions': select faces of the region(s) in Edit Mode")
+        _, poly_region = segment_by_lines(V, polys, feature_lines(fo.data))
+        inside = np.isin(poly_region, poly_region[sel])[tri_src]
+        return inside
+
     def execute(self, context):
         t0 = time.perf_counter()
         try:
-            mesh_obj, fo, V, F = _read(context)
+            mesh_obj, fo = resolve_objects(context)
+            V, F, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
             X = shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
             if X is None:
                 raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
             pts = curves_io.read_feature_points(fo.data)
-            e = pts["edges"]
-            pinned = np.unique(e[e[:, 0] != e[:, 1]])
-            res = restore_curvature(X, F, V, pinned=pinned, max_iterations=self.iterations)
+            active = None
+            faces_in = self._active(mesh_obj, fo, V, polys, tri_src)
+            if faces_in is not None:  # vertices all of whose triangles lie in the regions
+                active = np.zeros(len(V), bool)
+                active[F[faces_in].ravel()] = True
+                active[F[~faces_in].ravel()] = False
+            res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], active=active,
+                                    k_conf=self.conformal, max_iterations=self.iterations)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}

@@ -7,6 +7,7 @@ import pytest
 from helpers import curve_attr, mesh_object
 
 from core import shapes
+from core.curvature_opt import target_curvatures
 
 
 def key(ob):
@@ -39,6 +40,50 @@ def test_region_invert_then_sharpen_compose_on_the_shape_key(bump):
     X2 = key(ob)
     assert X2[top, 2] < 0.0 and np.abs(X2 - X1).max() > 0  # started from the inverted state
     assert np.allclose(ob.data.shape_keys.key_blocks["Basis"].data[top].co[:], V[top], atol=1e-6)
+
+
+def test_deform_then_restore_cures_the_dent_between_the_moved_lines():
+    V, F = shapes.gaussian_bump(6000, 0.3, 0.15, 1.6, centres=((-0.8, 0), (0.8, 0)))
+    ob = mesh_object("Two", V, F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    fo = bpy.data.objects["Two Features"]
+    P = curve_attr(fo.data, "position", 3)
+    P[:, 0] += np.sign(P[:, 0]) * 0.15  # pull the two bumps' lines apart
+    fo.data.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_deform(method="arap", iterations=50) == {"FINISHED"}
+    X = key(ob).astype(float)
+    flat = (np.abs(V[:, 0]) < 0.15) & (np.abs(V[:, 1]) < 0.6)
+    k1, k2 = target_curvatures(V, F)
+
+    def dev(Y):
+        j1, j2 = target_curvatures(Y, F)
+        return np.mean(np.abs(j1 - k1)[flat] + np.abs(j2 - k2)[flat])
+
+    assert bpy.ops.mesh.crestline_restore_curvature() == {"FINISHED"}
+    assert dev(key(ob).astype(float)) <= 0.1 * dev(X)
+    assert np.allclose(ob.data.shape_keys.key_blocks["Basis"].data[0].co[:], V[0], atol=1e-6)
+
+
+def test_restore_in_selected_regions_keeps_the_rest(bump):
+    ob, fo, V, F = bump
+    P = curve_attr(fo.data, "position", 3)
+    P[:, 2] += 0.05
+    fo.data.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_deform(method="arap") == {"FINISHED"}
+    X = key(ob)
+    ob.data.polygons.foreach_set("select", np.zeros(len(ob.data.polygons), bool))
+    with pytest.raises(RuntimeError, match="select faces"):
+        bpy.ops.mesh.crestline_restore_curvature(scope="regions")
+    top = int(np.argmax(V[:, 2]))
+    centre = np.linalg.norm(V[F].mean(1)[:, :2], axis=1) < 0.05
+    ob.data.polygons.foreach_set("select", centre)
+    assert bpy.ops.mesh.crestline_restore_curvature(scope="regions") == {"FINISHED"}
+    Y = key(ob)
+    outside = np.linalg.norm(V[:, :2], axis=1) > 0.7  # beyond the valley ring: another region
+    assert np.array_equal(Y[outside], X[outside])
+    assert np.abs(Y[top] - X[top]).max() > 0
 
 
 def test_restore_needs_a_deformation_first(bump):

@@ -5,6 +5,7 @@ import pytest
 from scipy.spatial import cKDTree
 
 from core import extract_feature_lines, principal_curvatures, shapes
+from core.binding import edge_rows, rows_matrix
 from core.curvature_opt import target_curvatures
 from core.deform_job import deform_to_curves
 from core.feature_ops import add_feature, edit_feature
@@ -55,9 +56,11 @@ def test_erase_removes_the_line_and_keeps_the_other(two_bumps):
     assert near == [] and len(other) == 1
 
 
-def test_restore_reduces_the_curvature_change_an_arap_edit_made(two_bumps):
-    """Measured, not yet the 90 % of the acceptance list (see the issue note)."""
-    V, F, res, ring = two_bumps
+def test_restore_cures_the_dent_an_arap_edit_leaves_between_two_lines():
+    """Zhou et al. Fig. 3: two bumps' lines pulled apart by ARAP dent the flat region between
+    them; Restore brings that region's curvature back to the original (>= 90 %)."""
+    V, F = shapes.gaussian_bump(8000, 0.3, 0.15, 1.6, centres=((-0.8, 0), (0.8, 0)))
+    res = extract_feature_lines(V, F)
     pos = np.concatenate([ln.points for ln in res.lines])
     edges = np.concatenate([ln.edges for ln in res.lines])
     t = np.concatenate([ln.t for ln in res.lines])
@@ -67,15 +70,27 @@ def test_restore_reduces_the_curvature_change_an_arap_edit_made(two_bumps):
     X = deform_to_curves(V, F, position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur,
                          method="arap", iterations=50).X
     k1, k2 = target_curvatures(V, F)
-    mid = np.abs(V[:, 0]) < 0.3
+    flat = (np.abs(V[:, 0]) < 0.15) & (np.abs(V[:, 1]) < 0.6)  # between the lines, 11 h from them
 
     def dev(Y):
         j1, j2 = target_curvatures(Y, F)
-        return np.mean(np.abs(j1 - k1)[mid] + np.abs(j2 - k2)[mid])
+        return np.mean(np.abs(j1 - k1)[flat] + np.abs(j2 - k2)[flat])
 
-    r = restore_curvature(X, F, V, pinned=np.unique(edges), max_iterations=400)
-    assert dev(r.X) <= 0.5 * dev(X)
-    assert np.array_equal(r.X[np.unique(edges)], X[np.unique(edges)])  # the lines stay put
+    assert dev(X) > 50 * np.mean(np.abs(k1[flat]) + np.abs(k2[flat]))  # the ARAP edit dents the flat region
+    r = restore_curvature(X, F, V, line_edges=edges, line_t=t, max_iterations=400)
+    assert r.converged and r.foldovers == 0
+    assert dev(r.X) <= 0.1 * dev(X), (dev(r.X), dev(X))
+    C = rows_matrix(*edge_rows(edges, t), len(V))
+    assert np.linalg.norm(C @ r.X - C @ X, axis=1).max() <= 0.05 * res.h  # the lines stay put
+    assert r.worst_angle_deg >= 0.5 * _worst_angle(X, F)
+
+
+def _worst_angle(X, F):
+    P = X[F]
+    c = [np.einsum("ij,ij->i", P[:, (k + 1) % 3] - P[:, k], P[:, (k + 2) % 3] - P[:, k])
+         / (np.linalg.norm(P[:, (k + 1) % 3] - P[:, k], axis=1) * np.linalg.norm(P[:, (k + 2) % 3] - P[:, k], axis=1))
+         for k in range(3)]
+    return float(np.degrees(np.arccos(np.clip(np.max(c), -1, 1))))
 
 
 def test_add_a_ridge_across_the_flat_part():
