@@ -7,13 +7,17 @@
 * E_conf = sum_T (E_D,T - A'_T): the Dirichlet energy of the map from the reference triangles
   (cotangent weights of the reference) minus the deformed area; >= 0, zero exactly when every
   triangle is a similarity of its reference (conformal), so unedited parts cost nothing.
-* Positional constraints are hard pins: pinned vertices are removed from the unknowns.
+* Positional constraints are hard pins: pinned vertices are removed from the unknowns. Soft
+  options: vertices (eq. 6), surface points on edges (eq. 6 on C X), a tangential anchor.
+* Only the faces that can change the energy are evaluated: those touching a free vertex or
+  one of its neighbours (a vertex's tensor depends on its one-ring only).
 
 Solver: L-BFGS (two-loop recursion) whose initial inverse Hessian is one fixed sparse SPD
 matrix B = k_pc L M^-1 L + k_conf L / h^2 + mass (cotangent L and lumped M of the reference),
 factorised once per solve; a backtracking Armijo line search that rejects any step flipping a
-triangle. Returns the shape and diagnostics, including the reaction force the pins absorb
-(large values flag constraints in conflict with the targets).
+triangle (checked before the energy is evaluated). Returns the shape and diagnostics,
+including the reaction force the pins absorb (large values flag constraints in conflict with
+the targets).
 """
 
 from __future__ import annotations
@@ -27,14 +31,14 @@ import scipy.sparse as sp
 
 from .curvature_tensor import (
     CurvatureTopology,
-    _face_cross,
-    _scatter_face_cross_grad,
     curvature_energy,
+    face_cross,
+    scatter_face_cross_grad,
     tensor_curvatures,
 )
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian
-from .mesh import face_normals_areas
+from .mesh import face_normals_areas, vertex_adjacency
 from .solvers import SPDSolver
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
@@ -102,90 +106,144 @@ def optimize_curvature(
     ``soft`` vertex indices are held at their start positions by the soft term
     k_pos * sum_i A_i |x_i - x0_i|^2 / (A h^2) (Zhou et al. eq. 6) instead of hard pins.
     ``points`` = (C (p, n), P (p, 3)) holds surface points, e.g. feature-line points on their
-    edges (C from binding.rows_matrix), softly at P with the same normalisation (A_i = C M).
-    ``weight`` (n,) selects the vertices with curvature targets (default all). ``reference``
-    is the shape whose triangles the conformal term preserves (default X0). ``progress(it, E)``
-    is called every iteration; returning True cancels (the start shape is then returned).
+    edges (C from binding.rows_matrix), softly at P with the same normalisation (A_i = |C| M).
+    ``k_tangent`` > 0 adds k_tangent * sum_i A_i |P_i (x_i - x0_i)|^2 / (A h^2), P_i the tangent
+    projector at the start normal: vertices slide little along the surface, move freely along
+    the normal. ``weight`` (n,) selects the vertices with curvature targets (default all).
+    ``reference`` is the shape whose triangles the conformal term preserves (default X0).
+    ``progress(it, E)`` is called every iteration; returning True cancels (the start shape is
+    then returned). Stops when an iteration lowers E by less than ``tol`` times its start value.
     """
     X0 = np.asarray(X0, float)
     F = np.asarray(F, np.int64)
     n = len(X0)
-    if k_pc < 0 or k_conf < 0:
+    if k_pc < 0 or k_conf < 0 or k_tangent < 0 or k_pos < 0:
         raise OptionError("energy weights must be >= 0")
     w = np.ones(n) if weight is None else np.asarray(weight, float)
     ref = X0 if reference is None else np.asarray(reference, float)
+    if ref.shape != X0.shape or w.shape != (n,) or np.shape(a) != (n,) or np.shape(b) != (n,):
+        raise OptionError("reference, weight and targets must have one row per vertex")
     pin = np.zeros(n, dtype=bool)
     if pinned is not None:
         pin[np.asarray(pinned, np.int64)] = True
-    free = np.nonzero(~pin)[0]
-    if len(free) == 0:
+    soft_idx = np.zeros(0, np.int64) if soft is None else np.unique(np.asarray(soft, np.int64))
+    pin[soft_idx] = False
+    if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
-    topo = CurvatureTopology.build(F, n)
-    Lr = cotangent_laplacian(ref, F)
-    _, Aref = face_normals_areas(ref, F)
     h2 = float(np.mean(np.sum((ref[F[:, 0]] - ref[F[:, 1]]) ** 2, axis=1)))
+    area = float(face_normals_areas(ref, F)[1].sum())
 
-    def energy(X):
-        Epc, Gpc = curvature_energy(X, topo, a, b, w, smooth=smooth_energy)
-        E, G = k_pc * Epc, k_pc * Gpc
+    # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
+    near = ~pin | (vertex_adjacency(F, n) @ (~pin).astype(float) > 0)
+    keep_f = near[F].any(axis=1)
+    sub = np.unique(F[keep_f])
+    loc = np.full(n, -1, np.int64)
+    loc[sub] = np.arange(len(sub))
+    Fs = loc[F[keep_f]]
+    Cs = Ps = None
+    if points is not None and points[0].shape[0]:
+        C = sp.csr_matrix(points[0])
+        P = np.asarray(points[1], float).reshape(-1, 3)
+        if C.shape != (len(P), n):
+            raise OptionError(f"points: C is {C.shape}, expected ({len(P)}, {n})")
+        out = np.setdiff1d(np.arange(n), sub)
+        rows = np.unique(C[:, sub].tocoo().row)
+        Cs = C[rows][:, sub]
+        Ps = P[rows] - C[rows][:, out] @ X0[out]
+    res = _solve(X0[sub], Fs, np.asarray(a, float)[sub], np.asarray(b, float)[sub], (w * near)[sub], pin[sub],
+                 loc[soft_idx], (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent, k_pc=k_pc,
+                 k_conf=k_conf, max_iterations=max_iterations, tol=tol, memory=memory, smooth=smooth_energy,
+                 progress=progress)
+    Xs, G, pin_s = res.pop("X"), res.pop("G"), pin[sub]
+    X = X0.copy()
+    X[sub] = Xs
+    Nf = face_normals_areas(X, F)[0]
+    Nref = face_normals_areas(ref, F)[0]
+    pin_force = np.zeros(n)
+    pin_force[sub[pin_s]] = np.linalg.norm(G[pin_s], axis=1)
+    diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum())}
+    if Cs is not None:
+        diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
+    return OptimizeResult(X=X, foldovers=int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0)),
+                          worst_angle_deg=float(_min_angles(X, F).min()), pin_force=pin_force,
+                          diagnostics=diagnostics, **res)
+
+
+def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tangent, k_pc, k_conf,
+           max_iterations, tol, memory, smooth, progress) -> dict:
+    """L-BFGS on one (sub-)mesh; h2 and area are the whole mesh's normalisation."""
+    n = len(X0)
+    free = np.nonzero(~pin)[0]
+    topo = CurvatureTopology.build(F, n)
+    Lr = cotangent_laplacian(ref, F) if k_conf > 0 else None
+    _, Aref = face_normals_areas(ref, F)
+    Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
+    soft_w = None
+    if len(soft_idx):
+        soft_w = np.zeros(n)
+        soft_w[soft_idx] = k_pos * Mv[soft_idx] / (area * h2)
+    Cp, Pp = points
+    wp = None if Cp is None else k_pos * (abs(Cp) @ Mv) / (area * h2)
+    tan_w = N0 = None
+    if k_tangent > 0:
+        tan_w = k_tangent * Mv / (area * h2)
+        m0 = face_cross(np.ascontiguousarray(X0.T), topo)[0]
+        N0 = np.stack([np.bincount(F.ravel(), np.repeat(m0[c], 3), n) for c in range(3)], 1)
+        N0 /= np.maximum(np.linalg.norm(N0, axis=1, keepdims=True), 1e-300)
+
+    def energy(X, m_prev):
+        """(E, G, face cross products), or None when a triangle flips against m_prev."""
+        Xt = np.ascontiguousarray(X.T)
+        fc = face_cross(Xt, topo)
+        m = fc[0]
+        if m_prev is not None and np.any(m[0] * m_prev[0] + m[1] * m_prev[1] + m[2] * m_prev[2] <= 0):
+            return None
+        gm_extra = None
+        E = G = 0.0
         if k_conf > 0:
+            # E_conf = E_D - A': Dirichlet energy against the reference minus the deformed area
             LX = Lr @ X
-            ED = 0.5 * float(np.sum(X * LX))
-            m, aa, bb = _face_cross(X, F)
-            mlen = np.linalg.norm(m, axis=1)
-            Ec = ED - 0.5 * float(mlen.sum())
-            # gradient of the deformed area: d|m|/2 = mu . dm / 2
-            gm = 0.5 * m / np.maximum(mlen, 1e-300)[:, None]
-            GA = np.zeros_like(X)
-            _scatter_face_cross_grad(GA, F, aa, bb, gm)
-            E += k_conf * Ec / h2
-            G = G + k_conf * (LX - GA) / h2
+            mlen = np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2)
+            E = k_conf * (0.5 * float(np.sum(X * LX)) - 0.5 * float(mlen.sum())) / h2
+            G = (k_conf / h2) * LX
+            gm_extra = (-0.5 * k_conf / (h2 * k_pc if k_pc > 0 else h2)) * m / np.maximum(mlen, 1e-300)
+        if k_pc > 0:
+            Epc, Gpc = curvature_energy(Xt, topo, a, b, w, smooth=smooth, face_cross_t=fc, extra_face_grad=gm_extra,
+                                        transposed=True)
+            E, G = E + k_pc * Epc, G + k_pc * Gpc.T
+        elif gm_extra is not None:
+            Gc = np.zeros_like(Xt)
+            scatter_face_cross_grad(Gc, topo, fc[1], fc[2], gm_extra)
+            G = G + Gc.T
         if soft_w is not None:
             dX = X - X0
             E += float(np.sum(soft_w[:, None] * dX * dX))
             G = G + 2.0 * soft_w[:, None] * dX
         if tan_w is not None:
             dX = X - X0
-            dT = dX - np.sum(dX * N0v, axis=1, keepdims=True) * N0v
+            dT = dX - np.sum(dX * N0, axis=1, keepdims=True) * N0
             E += float(np.sum(tan_w[:, None] * dT * dT))
             G = G + 2.0 * tan_w[:, None] * dT
         if Cp is not None:
             R = Cp @ X - Pp
             E += float(np.sum(wp[:, None] * R * R))
             G = G + 2.0 * (Cp.T @ (wp[:, None] * R))
-        return E, G
+        return E, G, m
 
-    Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
-    soft_w = None
-    if soft is not None and len(soft):
-        soft_w = np.zeros(n)
-        soft_w[np.asarray(soft, np.int64)] = k_pos * Mv[np.asarray(soft, np.int64)] / (Aref.sum() * h2)
-        pin[np.asarray(soft, np.int64)] = False
-        free = np.nonzero(~pin)[0]
-    Cp = Pp = wp = tan_w = N0v = None
-    if k_tangent > 0:
-        tan_w = k_tangent * Mv / (Aref.sum() * h2)
-        fn = face_normals_areas(X0, F)[0] * face_normals_areas(X0, F)[1][:, None]
-        N0v = np.stack([np.bincount(F.ravel(), np.repeat(fn[:, c], 3), minlength=n) for c in range(3)], 1)
-        N0v /= np.maximum(np.linalg.norm(N0v, axis=1, keepdims=True), 1e-300)
-    if points is not None and points[0].shape[0]:
-        Cp = sp.csr_matrix(points[0])
-        Pp = np.asarray(points[1], float).reshape(-1, 3)
-        if Cp.shape != (len(Pp), n):
-            raise OptionError(f"points: C is {Cp.shape}, expected ({len(Pp)}, {n})")
-        wp = k_pos * (abs(Cp) @ Mv) / (Aref.sum() * h2)
-    # preconditioner on the free vertices
+    # L-BFGS initial Hessian B on the free vertices, factorised once
     t = time.perf_counter()
-    Minv = sp.diags(1.0 / np.maximum(Mv, 1e-300))
-    B = (k_pc * (Lr @ Minv @ Lr) + PRECOND_CONF * (k_conf / h2) * Lr
-         + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)).tocsr()
-    if soft_w is not None:
-        B = (B + sp.diags(2.0 * soft_w)).tocsr()
+    Lp = Lr if Lr is not None else cotangent_laplacian(ref, F)
+    B = k_pc * (Lp @ sp.diags(1.0 / np.maximum(Mv, 1e-300)) @ Lp) + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)
+    if k_conf > 0:
+        B = B + PRECOND_CONF * (k_conf / h2) * Lr
+    diag = np.zeros(n)
+    for extra in (soft_w, tan_w):
+        if extra is not None:
+            diag += 2.0 * extra
+    B = B + sp.diags(diag)
     if Cp is not None:
-        B = (B + 2.0 * (Cp.T @ sp.diags(wp) @ Cp)).tocsr()
-    if tan_w is not None:
-        B = (B + sp.diags(2.0 * tan_w)).tocsr()
-    Bff = B[free][:, free].tocsr()
+        B = B + 2.0 * (Cp.T @ sp.diags(wp) @ Cp)
+    Bff = sp.csr_matrix(B)[free][:, free].tocsr()
     try:
         pre = SPDSolver(Bff)
     except SolverError:  # a free part with no pinned neighbour: regularise more
@@ -194,64 +252,66 @@ def optimize_curvature(
     fac = time.perf_counter() - t
 
     X = X0.copy()
-    E, G = energy(X)
+    E, G, m = energy(X, None)
     g = G[free]
-    S, Yh, rho = [], [], []
+    pg = pre.solve(g)  # B^-1 g: with B^-1 y = B^-1 g' - B^-1 g stored, one solve per iteration
+    S, Yh, PY, rho = [], [], [], []
     gamma = 1.0
     energies, times = [E], [0.0]
     t0 = time.perf_counter()
     converged = cancelled = False
     msg = ""
-    n0 = face_normals_areas(X, F)[0]
     it = 0
     for it in range(1, max_iterations + 1):
-        # two-loop recursion with H0 = B^-1
-        qv = g.copy()
+        # two-loop recursion with H0 = gamma B^-1, applied as B^-1 (g - sum a_i y_i)
         alphas = []
-        for s_, y_, r_ in zip(reversed(S), reversed(Yh), reversed(rho), strict=True):
+        pq = pg.copy()
+        qv = g.copy()
+        for s_, y_, py_, r_ in zip(reversed(S), reversed(Yh), reversed(PY), reversed(rho), strict=True):
             al = r_ * np.sum(s_ * qv)
             alphas.append(al)
             qv -= al * y_
-        r = gamma * pre.solve(qv)
+            pq -= al * py_
+        r = gamma * pq
         for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
             be = r_ * np.sum(y_ * r)
             r += (al - be) * s_
         d = -r
         slope = float(np.sum(g * d))
         if slope >= 0:  # not a descent direction: restart from the preconditioned gradient
-            S, Yh, rho = [], [], []
-            d = -gamma * pre.solve(g)
+            S, Yh, PY, rho = [], [], [], []
+            d = -gamma * pg
             slope = float(np.sum(g * d))
         step = 1.0
-        accepted = False
+        found = None
         for _ in range(30):
             Xn = X.copy()
             Xn[free] += step * d
-            nn = face_normals_areas(Xn, F)[0]
-            if np.all(np.einsum("ij,ij->i", nn, n0) > 0):
-                En, Gn = energy(Xn)
-                if np.isfinite(En) and En <= E + 1e-4 * step * slope:
-                    accepted = True
-                    break
+            out = energy(Xn, m)
+            if out is not None and np.isfinite(out[0]) and out[0] <= E + 1e-4 * step * slope:
+                found = out
+                break
             step *= 0.5
-        if not accepted:
+        if found is None:
             msg = "stalled: the line search found no decrease without folding a triangle"
             break
+        En, Gn, mn = found
         gn = Gn[free]
-        s_, y_ = Xn[free] - X[free], gn - g
+        pgn = pre.solve(gn)
+        s_, y_, py_ = step * d, gn - g, pgn - pg
         sy = float(np.sum(s_ * y_))
         if sy > 1e-300:
-            # scale H0 = gamma B^-1 to the observed curvature (Nocedal & Wright, eq. 7.20)
-            gamma = sy / max(float(np.sum(y_ * pre.solve(y_))), 1e-300)
+            # scale H0 = gamma B^-1 to the observed curvature (Nocedal & Wright, eq. 7.20, with B)
+            gamma = sy / max(float(np.sum(y_ * py_)), 1e-300)
             S.append(s_)
             Yh.append(y_)
+            PY.append(py_)
             rho.append(1.0 / sy)
             if len(S) > memory:
-                S.pop(0)
-                Yh.pop(0)
-                rho.pop(0)
+                for lst in (S, Yh, PY, rho):
+                    lst.pop(0)
         dE = E - En
-        X, E, G, g, n0 = Xn, En, Gn, gn, nn
+        X, E, G, g, pg, m = Xn, En, Gn, gn, pgn, mn
         energies.append(E)
         times.append(time.perf_counter() - t0)
         if progress is not None and progress(it, E):
@@ -265,15 +325,5 @@ def optimize_curvature(
             break
     else:
         msg = f"stopped after {max_iterations} iterations"
-    Nf = face_normals_areas(X, F)[0]
-    Nref = face_normals_areas(ref, F)[0]
-    fold = int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0))
-    pin_force = np.zeros(n)
-    pin_force[pin] = np.linalg.norm(G[pin], axis=1)
-    diagnostics = {}
-    if Cp is not None:
-        diagnostics["point_drift_h"] = float(np.linalg.norm(Cp @ X - Pp, axis=1).max() / np.sqrt(h2))
-    return OptimizeResult(X=X, converged=converged, cancelled=cancelled, iterations=it, energies=energies,
-                          times=times, foldovers=fold, worst_angle_deg=float(_min_angles(X, F).min()),
-                          pin_force=pin_force, factor_seconds=fac, message=msg,
-                          diagnostics=diagnostics)
+    return dict(X=X, G=G, converged=converged, cancelled=cancelled, iterations=it, energies=energies, times=times,
+                factor_seconds=fac, message=msg)

@@ -12,9 +12,15 @@ principal curvatures (convex-positive). The per-vertex curvature energy
     E_v = A_v [(k1 - a)^2 + (k2 - b)^2] = A_v [q - (a + b) s - (a - b) d + a^2 + b^2]
 
 uses the invariants s = tr M = k1 + k2, q = tr M^2 = k1^2 + k2^2, d = sqrt(2 q - s^2) = k1 - k2,
-so no eigen-decomposition is differentiated. Every quantity is built from face cross products
-m_f = (x1 - x0) x (x2 - x0), edge vectors and dihedral angles, whose gradients are assembled
-in closed form and scattered with sparse products (no Python loop over elements).
+so no eigen-decomposition is differentiated, and with P = I - N N^T they need no projection:
+
+    s = tr T - N.TN,     q = tr T^2 - 2 |TN|^2 + (N.TN)^2.
+
+Vectors are held as (3, k) arrays (one contiguous row per coordinate) and symmetric 3x3
+tensors as (6, k) arrays (xx, yy, zz, xy, xz, yz). Every quantity
+is built from face cross products m_f = (x1 - x0) x (x2 - x0), edge vectors and dihedral
+angles, whose gradients are assembled in closed form and scattered with bincounts (no Python
+loop over elements).
 """
 
 from __future__ import annotations
@@ -68,80 +74,112 @@ class CurvatureTopology:
         return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t],
                    n=n, face_to_vertex=f2v, edge_to_vertex=e2v)
 
+    @property
+    def corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The three corner-index columns of F, contiguous."""
+        if not hasattr(self, "_corners"):
+            self._corners = tuple(np.ascontiguousarray(self.F[:, k]) for k in range(3))
+        return self._corners
+
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (k, 3) arrays (faster than np.cross for this shape)."""
-    out = np.empty_like(a)
-    out[:, 0] = a[:, 1] * b[:, 2] - a[:, 2] * b[:, 1]
-    out[:, 1] = a[:, 2] * b[:, 0] - a[:, 0] * b[:, 2]
-    out[:, 2] = a[:, 0] * b[:, 1] - a[:, 1] * b[:, 0]
-    return out
+    """Cross products of (3, k) arrays."""
+    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
+def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
 
 
 def _take(A: np.ndarray, idx: np.ndarray) -> np.ndarray:
-    return np.take(A, idx, axis=0)
+    """Columns idx of a (c, n) array."""
+    return np.take(A, idx, axis=1)
 
 
-def _face_cross(X, F):
-    x0 = _take(X, F[:, 0])
-    a = _take(X, F[:, 1]) - x0
-    b = _take(X, F[:, 2]) - x0
+def _scatter(idx: np.ndarray, vals: np.ndarray, n: int) -> np.ndarray:
+    """(c, n): sums of the columns of vals (c, k) by target index."""
+    return np.stack([np.bincount(idx, row, n) for row in vals])
+
+
+def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    nrm = np.sqrt(_dot(v, v))
+    return v / np.maximum(nrm, 1e-300), nrm
+
+
+def _sym_outer(c: np.ndarray, e: np.ndarray) -> np.ndarray:
+    """(6, k): c e e^T."""
+    x, y, z = e
+    cx, cy = c * x, c * y
+    return np.stack([cx * x, cy * y, c * z * z, cx * y, cx * z, cy * z])
+
+
+def _sym_matvec(S: np.ndarray, v: np.ndarray) -> np.ndarray:
+    """S v for (6, k) symmetric S and (3, k) v."""
+    x, y, z = v
+    return np.stack([S[0] * x + S[3] * y + S[4] * z, S[3] * x + S[1] * y + S[5] * z, S[4] * x + S[5] * y + S[2] * z])
+
+
+def face_cross(Xt: np.ndarray, topo: CurvatureTopology) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(m_f, a, b), each (3, m): m_f = a x b with a = x1 - x0, b = x2 - x0; Xt is X.T (3, n)."""
+    c0, c1, c2 = topo.corners
+    x0 = _take(Xt, c0)
+    a = _take(Xt, c1) - x0
+    b = _take(Xt, c2) - x0
     return _cross(a, b), a, b
 
 
-def _scatter_face_cross_grad(G, F, a, b, gm):
-    """Add d(gm . m_f)/dX for m_f = a x b, a = x1 - x0, b = x2 - x0, into G (n, 3)."""
-    ga = _cross(b, gm)  # d(gm . (a x b))/da = b x gm
+def scatter_face_cross_grad(Gt: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: np.ndarray,
+                            gm: np.ndarray) -> None:
+    """Add d(gm . m_f)/dX (d/da (gm . a x b) = b x gm) into Gt (3, n)."""
+    ga = _cross(b, gm)
     gb = _cross(gm, a)
-    n = len(G)
-    for k, g in ((1, ga), (2, gb), (0, -(ga + gb))):
-        for c in range(3):
-            G[:, c] += np.bincount(F[:, k], g[:, c], minlength=n)
+    n = Gt.shape[1]
+    c0, c1, c2 = topo.corners
+    for c in range(3):
+        Gt[c] += np.bincount(c1, ga[c], n) + np.bincount(c2, gb[c], n) - np.bincount(c0, ga[c] + gb[c], n)
 
 
-def _unit(v):
-    nrm = np.linalg.norm(v, axis=-1, keepdims=True)
-    return v / np.maximum(nrm, 1e-300), nrm[..., 0]
-
-
-def tensor_curvatures(X: np.ndarray, topo: CurvatureTopology, *, with_parts: bool = False):
-    """Principal curvatures (k1 >= k2) (n,), vertex areas (n,) and, with ``with_parts``, the
-    intermediate quantities the gradient needs."""
-    F = topo.F
-    m, a, b = _face_cross(X, F)
+def _parts(Xt: np.ndarray, topo: CurvatureTopology, fc=None) -> dict:
+    """Everything the curvatures and their gradient are built from (see the module docstring)."""
+    n = topo.n
+    m, a, b = face_cross(Xt, topo) if fc is None else fc
     mu, mlen = _unit(m)
-    Af = 0.5 * mlen
-    Av = (topo.face_to_vertex @ Af) / 3.0
-    nv = topo.face_to_vertex @ m
+    c0, c1, c2 = topo.corners
+    third = mlen / 6.0  # face area / 3
+    Av = np.bincount(c0, third, n) + np.bincount(c1, third, n) + np.bincount(c2, third, n)
+    nv = _scatter(c0, m, n) + _scatter(c1, m, n) + _scatter(c2, m, n)
     N, nlen = _unit(nv)
-    # dihedral angles of interior edges
-    e = _take(X, topo.e1) - _take(X, topo.e0)
-    eu, elen = _unit(e)
+    e = _take(Xt, topo.e1) - _take(Xt, topo.e0)
+    elen = np.sqrt(_dot(e, e))
+    eu = e / elen
     n1, n2 = _take(mu, topo.f1), _take(mu, topo.f2)
-    sinb = np.einsum("ij,ij->i", _cross(n1, n2), eu)
-    cosb = np.einsum("ij,ij->i", n1, n2)
+    sinb = _dot(_cross(n1, n2), eu)
+    cosb = _dot(n1, n2)
     beta = np.arctan2(sinb, cosb)
-    c = beta / (2.0 * elen)
-    ce = c[:, None] * e
-    E3 = (ce[:, :, None] * e[:, None, :]).reshape(-1, 9)
-    W = (topo.edge_to_vertex @ E3).reshape(-1, 3, 3)
-    T = W / np.maximum(Av, 1e-300)[:, None, None]
-    P = np.eye(3)[None] - N[:, :, None] * N[:, None, :]
-    M = P @ T @ P
-    s = np.trace(M, axis1=1, axis2=2)
-    q = np.einsum("nij,nij->n", M, M)
+    E6 = _sym_outer(beta / (2.0 * elen), e)
+    W = _scatter(topo.e0, E6, n) + _scatter(topo.e1, E6, n)
+    T = W / np.maximum(Av, 1e-300)
+    TN = _sym_matvec(T, N)
+    tau = _dot(N, TN)
+    trT2 = T[0] ** 2 + T[1] ** 2 + T[2] ** 2 + 2 * (T[3] ** 2 + T[4] ** 2 + T[5] ** 2)
+    s = T[0] + T[1] + T[2] - tau
+    q = trT2 - 2 * _dot(TN, TN) + tau * tau
+    return dict(m=m, a=a, b=b, mu=mu, mlen=mlen, Av=Av, N=N, nlen=nlen, e=e, eu=eu, elen=elen, n1=n1, n2=n2,
+                sinb=sinb, cosb=cosb, beta=beta, T=T, TN=TN, tau=tau, s=s, q=q)
+
+
+def tensor_curvatures(X: np.ndarray, topo: CurvatureTopology) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Principal curvatures (k1 >= k2) (n,) and barycentric vertex areas (n,) of X (n, 3)."""
+    p = _parts(np.ascontiguousarray(np.asarray(X, float).T), topo)
+    s, q = p["s"], p["q"]
     d = np.sqrt(np.maximum(2 * q - s * s, 0.0))
-    k1, k2 = 0.5 * (s + d), 0.5 * (s - d)
-    if not with_parts:
-        return k1, k2, Av
-    parts = dict(m=m, a=a, b=b, mu=mu, mlen=mlen, Af=Af, Av=Av, nv=nv, N=N, nlen=nlen, e=e, eu=eu, elen=elen,
-                 n1=n1, n2=n2, sinb=sinb, cosb=cosb, beta=beta, W=W, T=T, P=P, M=M, s=s, q=q, d=d)
-    return k1, k2, Av, parts
+    return 0.5 * (s + d), 0.5 * (s - d), p["Av"]
 
 
 def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: np.ndarray,
                      weight: np.ndarray, *, eps: float = 1e-12, smooth: bool = False,
-                     delta: float | None = None) -> tuple[float, np.ndarray]:
+                     delta: float | None = None, face_cross_t=None,
+                     extra_face_grad: np.ndarray | None = None, transposed: bool = False) -> tuple[float, np.ndarray]:
     """Curvature energy and its exact gradient (n, 3); ``a`` >= ``b`` the target principal
     curvatures, ``weight`` selects/weights vertices.
 
@@ -150,10 +188,17 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
     same quantity as 1/2 [(s - s*)^2 + (d - d*)^2] and replaces the second square by
     (d^2 - d*^2)^2 / (4 d*^2 + delta): identical to second order wherever the target is not
     umbilic, polynomial in the tensor everywhere (no kink on spheres and flat regions).
+    ``transposed``: X is given, and the gradient returned, as (3, n). ``face_cross_t``: the
+    caller's face_cross of X; ``extra_face_grad`` (3, m): a caller's dE/dm_f added before the one
+    scatter to the vertices (e.g. the conformal term's area gradient).
+
+    Back-propagation: with f_s, f_q the partials of E_v, the tensor gradient is
+    dE/dT = f_s P + f_q (2T - 2(T N N^T + N N^T T) + 2 tau N N^T), tau = N.TN,
+    dE/dN = -2 f_s TN - 4 f_q (T TN - tau TN), and <dE/dT, T> = f_s s + 2 f_q q.
     """
-    k1, k2, Av, p = tensor_curvatures(X, topo, with_parts=True)
-    s, q, M, T, P, N = p["s"], p["q"], p["M"], p["T"], p["P"], p["N"]
-    I3 = np.eye(3)[None]
+    Xt = X if transposed else np.ascontiguousarray(np.asarray(X, float).T)
+    p = _parts(Xt, topo, face_cross_t)
+    s, q, T, N, TN, tau, Av = p["s"], p["q"], p["T"], p["N"], p["TN"], p["tau"], p["Av"]
     if smooth:
         D = 2 * q - s * s
         Ds = (a - b) ** 2
@@ -161,50 +206,56 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
             delta = (0.1 * float(np.median(np.abs(a) + np.abs(b)))) ** 2 + 1e-300
         den = 4 * Ds + delta
         Ev = 0.5 * (s - (a + b)) ** 2 + 0.5 * (D - Ds) ** 2 / den
-        GM = (s - (a + b))[:, None, None] * I3 + ((D - Ds) / den)[:, None, None] * (4 * M - 2 * s[:, None, None] * I3)
+        r = (D - Ds) / den
+        fs, fq = (s - (a + b)) - 2 * s * r, 2 * r
     else:
         d = np.sqrt(np.maximum(2 * q - s * s, 0.0) + eps)
         Ev = q - (a + b) * s - (a - b) * d + a * a + b * b
-        GM = (2 * M - (a + b)[:, None, None] * I3 - ((a - b) / d)[:, None, None] * (2 * M - s[:, None, None] * I3))
-    E = float(np.sum(weight * Av * Ev))
+        fs, fq = -(a + b) + (a - b) * s / d, 1.0 - (a - b) / d
+    E = float(np.dot(weight * Av, Ev))
     n = topo.n
-    G = np.zeros((n, 3))
     wA = weight * Av
-    GM *= wA[:, None, None]
-    # M = P T P
-    GT = P @ GM @ P
-    Y = GM @ P @ T + T @ P @ GM
-    Ys = 0.5 * (Y + Y.transpose(0, 2, 1))
-    gN = -2.0 * np.einsum("nij,nj->ni", Ys, N)
-    # T = W / A : dE/dW = GT / A, dE/dA (through T) = -<GT, T> / A ; plus the weight's A_v: weight * Ev
+    gs, gq = wA * fs, wA * fq
     Aclip = np.maximum(Av, 1e-300)
-    GW = GT / Aclip[:, None, None]
-    gA = -np.einsum("nij,nij->n", GT, T) / Aclip + weight * Ev
-    # W = sum_e beta/(2|e|) e e^T over edges at both ends: Gamma_e = GW_i + GW_j
+    # dE/dW = dE/dT / A (6, n); dE/dA through T = -(g_s s + 2 g_q q) / A, plus w E_v
+    u, v = gs / Aclip, gq / Aclip
+    v2, v4 = 2 * v, 4 * v
+    Nx, Ny, Nz = N
+    Tx, Ty, Tz = TN
+    c_nn = v2 * tau - u
+    GW = np.stack([u + v2 * T[0] - v4 * Tx * Nx + c_nn * Nx * Nx,
+                   u + v2 * T[1] - v4 * Ty * Ny + c_nn * Ny * Ny,
+                   u + v2 * T[2] - v4 * Tz * Nz + c_nn * Nz * Nz,
+                   v2 * (T[3] - Tx * Ny - Ty * Nx) + c_nn * Nx * Ny,
+                   v2 * (T[4] - Tx * Nz - Tz * Nx) + c_nn * Nx * Nz,
+                   v2 * (T[5] - Ty * Nz - Tz * Ny) + c_nn * Ny * Nz])
+    gA = -(gs * s + 2 * gq * q) / Aclip + weight * Ev
+    gN = -2 * gs * TN - 4 * gq * (_sym_matvec(T, TN) - tau * TN)
+    # W_v = sum_e beta/(2|e|) e e^T over the edges at v: Gamma_e = GW_i + GW_j
     e, eu, elen, beta = p["e"], p["eu"], p["elen"], p["beta"]
-    Gam = (topo.edge_to_vertex.T @ GW.reshape(-1, 9)).reshape(-1, 3, 3)
-    Gamma_e = np.einsum("nij,nj->ni", Gam, e)
-    ge = np.einsum("ni,ni->n", e, Gamma_e)
-    grad_e = (beta / elen)[:, None] * Gamma_e - (beta * ge / (2 * elen**3))[:, None] * e
-    for c in range(3):
-        G[:, c] += np.bincount(topo.e1, grad_e[:, c], n) - np.bincount(topo.e0, grad_e[:, c], n)
+    Gam = _take(GW, topo.e0) + _take(GW, topo.e1)
+    Gamma_e = _sym_matvec(Gam, e)
+    ge = _dot(e, Gamma_e)
+    grad_e = (beta / elen) * Gamma_e - (beta * ge / (2 * elen**3)) * e
+    G = _scatter(topo.e1, grad_e, n) - _scatter(topo.e0, grad_e, n)
     dbeta = ge / (2 * elen)
     # beta = atan2((n1 x n2).e_hat, n1.n2): dbeta/dn1 = cos (n2 x e_hat) - sin n2, dbeta/dn2 = cos (e_hat x n1) - sin n1
     n1, n2, sinb, cosb = p["n1"], p["n2"], p["sinb"], p["cosb"]
-    gn1 = dbeta[:, None] * (cosb[:, None] * _cross(n2, eu) - sinb[:, None] * n2)
-    gn2 = dbeta[:, None] * (cosb[:, None] * _cross(eu, n1) - sinb[:, None] * n1)
+    dc, ds_ = dbeta * cosb, dbeta * sinb
+    gn1 = dc * _cross(n2, eu) - ds_ * n2
+    gn2 = dc * _cross(eu, n1) - ds_ * n1
     mu, mlen = p["mu"], p["mlen"]
-    m_count = len(topo.F)
-    gmu = np.zeros((m_count, 3))
-    for c in range(3):
-        gmu[:, c] += np.bincount(topo.f1, gn1[:, c], m_count) + np.bincount(topo.f2, gn2[:, c], m_count)
-    # unit face normals: d mu = (I - mu mu^T) dm / |m|
-    gm = (gmu - np.einsum("ij,ij->i", gmu, mu)[:, None] * mu) / np.maximum(mlen, 1e-300)[:, None]
-    # vertex areas A_v = sum_f |m_f| / 6 over incident faces
-    gm += (topo.face_to_vertex.T @ gA / 6.0)[:, None] * mu
+    mc = mlen.shape[0]
+    gmu = _scatter(topo.f1, gn1, mc) + _scatter(topo.f2, gn2, mc)
+    # unit face normals: d mu = (I - mu mu^T) dm / |m|;  vertex areas A_v = sum_f |m_f| / 6
+    c0, c1, c2 = topo.corners
+    gAf = (np.take(gA, c0) + np.take(gA, c1) + np.take(gA, c2)) / 6.0
+    inv = 1.0 / np.maximum(mlen, 1e-300)
+    gm = (gmu - _dot(gmu, mu) * mu) * inv + gAf * mu
     # vertex normals N = nv / |nv|, nv = sum_f m_f
-    nlen = p["nlen"]
-    gnv = (gN - np.einsum("ij,ij->i", gN, N)[:, None] * N) / np.maximum(nlen, 1e-300)[:, None]
-    gm += topo.face_to_vertex.T @ gnv
-    _scatter_face_cross_grad(G, topo.F, p["a"], p["b"], gm)
-    return E, G
+    gnv = (gN - _dot(gN, N) * N) / np.maximum(p["nlen"], 1e-300)
+    gm += _take(gnv, c0) + _take(gnv, c1) + _take(gnv, c2)
+    if extra_face_grad is not None:
+        gm += extra_face_grad
+    scatter_face_cross_grad(G, topo, p["a"], p["b"], gm)
+    return E, (G if transposed else np.ascontiguousarray(G.T))
