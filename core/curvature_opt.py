@@ -38,7 +38,7 @@ from .curvature_tensor import (
 )
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian
-from .mesh import face_normals_areas, vertex_adjacency
+from .mesh import face_normals_areas, grow_rings
 from .solvers import SPDSolver
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
@@ -62,22 +62,52 @@ class OptimizeResult:
     diagnostics: dict = field(default_factory=dict)
 
 
-def target_curvatures(X: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(k1, k2) of the tensor estimator on X: the baseline every target is derived from."""
-    topo = CurvatureTopology.build(F, len(X))
-    k1, k2, _ = tensor_curvatures(X, topo)
-    return k1, k2
+def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(k1, k2) of the tensor estimator on X: the baseline every target is derived from.
+
+    ``where`` (n,) bool: only these vertices are needed (their one-rings are evaluated; the
+    other entries are 0)."""
+    X = np.asarray(X, float)
+    F = np.asarray(F, np.int64)
+    if where is None:
+        k1, k2, _ = tensor_curvatures(X, CurvatureTopology.build(F, len(X)))
+        return k1, k2
+    where = np.asarray(where, bool)
+    Fw = F[where[F].any(axis=1)]
+    sub = np.unique(Fw)
+    loc = np.zeros(len(X), np.int64)
+    loc[sub] = np.arange(len(sub))
+    j1, j2, _ = tensor_curvatures(X[sub], CurvatureTopology.build(loc[Fw], len(sub)))
+    k1, k2 = np.zeros(len(X)), np.zeros(len(X))
+    k1[sub], k2[sub] = j1, j2
+    return np.where(where, k1, 0.0), np.where(where, k2, 0.0)
+
+
+# The vector algebra below avoids BLAS on purpose: one BLAS call wakes OpenBLAS's worker threads,
+# which then spin between calls; measured on this 2-core machine, a solve ran 1.9x slower in
+# wall time (and used 3.6x the CPU time) than with plain ufuncs.
+
+
+def _vdot(x: np.ndarray, y: np.ndarray) -> float:
+    return float(np.einsum("i,i->", x.ravel(), y.ravel()))
+
+
+def _axpy(a: float, x: np.ndarray, y: np.ndarray) -> None:
+    """y += a x in place (y contiguous)."""
+    y += a * x
 
 
 def _min_angles(X, F):
-    P = X[F]
-    ang = []
-    for k in range(3):
-        u = P[:, (k + 1) % 3] - P[:, k]
-        v = P[:, (k + 2) % 3] - P[:, k]
-        c = np.einsum("ij,ij->i", u, v) / np.maximum(np.linalg.norm(u, axis=1) * np.linalg.norm(v, axis=1), 1e-300)
-        ang.append(np.degrees(np.arccos(np.clip(c, -1, 1))))
-    return np.min(np.stack(ang, 1), axis=1)
+    """Smallest corner angle of every triangle (degrees)."""
+    Xt = np.ascontiguousarray(np.asarray(X, float).T)
+    P = [np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3)]
+    E = [P[(k + 1) % 3] - P[k] for k in range(3)]  # E[k]: corner k -> k + 1
+    L = [np.sqrt(np.sum(e * e, axis=0)) for e in E]
+    cmax = np.full(len(F), -1.0)
+    for k in range(3):  # the angle at corner k between E[k] and -E[k - 1]
+        c = -np.sum(E[k] * E[k - 1], axis=0) / np.maximum(L[k] * L[k - 1], 1e-300)
+        cmax = np.maximum(cmax, c)
+    return np.degrees(np.arccos(np.clip(cmax, -1, 1)))
 
 
 def optimize_curvature(
@@ -96,7 +126,8 @@ def optimize_curvature(
     k_pc: float = 1.0,
     k_conf: float = 1.0,
     max_iterations: int = 200,
-    tol: float = 1e-6,
+    tol: float = 1e-4,
+    window: int = 5,
     memory: int = 10,
     smooth_energy: bool = False,
     progress: Callable[[int, float], bool | None] | None = None,
@@ -112,7 +143,8 @@ def optimize_curvature(
     the normal. ``weight`` (n,) selects the vertices with curvature targets (default all).
     ``reference`` is the shape whose triangles the conformal term preserves (default X0).
     ``progress(it, E)`` is called every iteration; returning True cancels (the start shape is
-    then returned). Stops when an iteration lowers E by less than ``tol`` times its start value.
+    then returned). Converged: the last ``window`` iterations together lowered E by less than
+    ``tol`` times the decrease so far (or E reached 1e-12 of its start).
     """
     X0 = np.asarray(X0, float)
     F = np.asarray(F, np.int64)
@@ -130,11 +162,12 @@ def optimize_curvature(
     pin[soft_idx] = False
     if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
+    mf, _, _ = face_cross(np.ascontiguousarray(ref.T), CurvatureTopology.faces_only(F))
+    area = 0.5 * float(np.sqrt(mf[0] ** 2 + mf[1] ** 2 + mf[2] ** 2).sum())
     h2 = float(np.mean(np.sum((ref[F[:, 0]] - ref[F[:, 1]]) ** 2, axis=1)))
-    area = float(face_normals_areas(ref, F)[1].sum())
 
     # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
-    near = ~pin | (vertex_adjacency(F, n) @ (~pin).astype(float) > 0)
+    near = grow_rings(F, ~pin, 1)
     keep_f = near[F].any(axis=1)
     sub = np.unique(F[keep_f])
     loc = np.full(n, -1, np.int64)
@@ -152,25 +185,27 @@ def optimize_curvature(
         Ps = P[rows] - C[rows][:, out] @ X0[out]
     res = _solve(X0[sub], Fs, np.asarray(a, float)[sub], np.asarray(b, float)[sub], (w * near)[sub], pin[sub],
                  loc[soft_idx], (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent, k_pc=k_pc,
-                 k_conf=k_conf, max_iterations=max_iterations, tol=tol, memory=memory, smooth=smooth_energy,
-                 progress=progress)
+                 k_conf=k_conf, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
+                 smooth=smooth_energy, progress=progress)
     Xs, G, pin_s = res.pop("X"), res.pop("G"), pin[sub]
     X = X0.copy()
     X[sub] = Xs
-    Nf = face_normals_areas(X, F)[0]
-    Nref = face_normals_areas(ref, F)[0]
+    # quality in the evaluated area (nothing else moved)
+    Nf = face_normals_areas(Xs, Fs)[0]
+    Nref = face_normals_areas(ref[sub], Fs)[0]
     pin_force = np.zeros(n)
     pin_force[sub[pin_s]] = np.linalg.norm(G[pin_s], axis=1)
-    diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum())}
+    diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum()),
+                   "worst_angle_before_deg": float(_min_angles(X0[sub], Fs).min())}
     if Cs is not None:
         diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
     return OptimizeResult(X=X, foldovers=int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0)),
-                          worst_angle_deg=float(_min_angles(X, F).min()), pin_force=pin_force,
+                          worst_angle_deg=float(_min_angles(Xs, Fs).min()), pin_force=pin_force,
                           diagnostics=diagnostics, **res)
 
 
 def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tangent, k_pc, k_conf,
-           max_iterations, tol, memory, smooth, progress) -> dict:
+           max_iterations, tol, window, memory, smooth, progress) -> dict:
     """L-BFGS on one (sub-)mesh; h2 and area are the whole mesh's normalisation."""
     n = len(X0)
     free = np.nonzero(~pin)[0]
@@ -268,20 +303,19 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
         pq = pg.copy()
         qv = g.copy()
         for s_, y_, py_, r_ in zip(reversed(S), reversed(Yh), reversed(PY), reversed(rho), strict=True):
-            al = r_ * np.sum(s_ * qv)
+            al = r_ * _vdot(s_, qv)
             alphas.append(al)
-            qv -= al * y_
-            pq -= al * py_
+            _axpy(-al, y_, qv)
+            _axpy(-al, py_, pq)
         r = gamma * pq
         for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
-            be = r_ * np.sum(y_ * r)
-            r += (al - be) * s_
+            _axpy(al - r_ * _vdot(y_, r), s_, r)
         d = -r
-        slope = float(np.sum(g * d))
+        slope = _vdot(g, d)
         if slope >= 0:  # not a descent direction: restart from the preconditioned gradient
             S, Yh, PY, rho = [], [], [], []
             d = -gamma * pg
-            slope = float(np.sum(g * d))
+            slope = _vdot(g, d)
         step = 1.0
         found = None
         for _ in range(30):
@@ -299,10 +333,10 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
         gn = Gn[free]
         pgn = pre.solve(gn)
         s_, y_, py_ = step * d, gn - g, pgn - pg
-        sy = float(np.sum(s_ * y_))
+        sy = _vdot(s_, y_)
         if sy > 1e-300:
             # scale H0 = gamma B^-1 to the observed curvature (Nocedal & Wright, eq. 7.20, with B)
-            gamma = sy / max(float(np.sum(y_ * py_)), 1e-300)
+            gamma = sy / max(_vdot(y_, py_), 1e-300)
             S.append(s_)
             Yh.append(y_)
             PY.append(py_)
@@ -310,7 +344,6 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
             if len(S) > memory:
                 for lst in (S, Yh, PY, rho):
                     lst.pop(0)
-        dE = E - En
         X, E, G, g, pg, m = Xn, En, Gn, gn, pgn, mn
         energies.append(E)
         times.append(time.perf_counter() - t0)
@@ -319,7 +352,9 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
             X = X0.copy()
             msg = "cancelled: the original shape is kept"
             break
-        if dE <= tol * max(energies[0], 1e-300):
+        gained = energies[0] - E
+        recent = energies[max(len(energies) - 1 - window, 0)] - E
+        if E <= 1e-12 * energies[0] or (it >= window and recent <= tol * gained):
             converged = True
             msg = "converged"
             break

@@ -28,7 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.sparse as sp
 
 __all__ = ["CurvatureTopology", "tensor_curvatures", "curvature_energy"]
 
@@ -46,8 +45,6 @@ class CurvatureTopology:
     f1: np.ndarray
     f2: np.ndarray
     n: int
-    face_to_vertex: sp.csr_matrix  # (n, m) with ones: sums over incident faces
-    edge_to_vertex: sp.csr_matrix  # (n, k) with ones at both ends of every interior edge
 
     @classmethod
     def build(cls, F: np.ndarray, n: int) -> CurvatureTopology:
@@ -67,12 +64,14 @@ class CurvatureTopology:
         first = has & (he_from < he_to)  # each interior edge once
         h = np.nonzero(first)[0]
         t = twin[h]
-        f2v = sp.csr_matrix((np.ones(3 * m), (F.ravel(), he_face)), shape=(n, m))
-        k = len(h)
-        e2v = sp.csr_matrix((np.ones(2 * k), (np.concatenate([he_from[h], he_to[h]]), np.tile(np.arange(k), 2))),
-                            shape=(n, k))
-        return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t],
-                   n=n, face_to_vertex=f2v, edge_to_vertex=e2v)
+        return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t], n=n)
+
+    @classmethod
+    def faces_only(cls, F: np.ndarray) -> CurvatureTopology:
+        """A topology that only knows its faces (enough for face_cross)."""
+        z = np.zeros(0, np.int64)
+        F = np.asarray(F, np.int64)
+        return cls(F=F, e0=z, e1=z, o2=z, o3=z, f1=z, f2=z, n=int(F.max(initial=-1)) + 1)
 
     @property
     def corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -83,8 +82,14 @@ class CurvatureTopology:
 
 
 def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Cross products of (3, k) arrays."""
-    return np.stack([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+    """Cross products of (3, k) arrays (written row by row into one buffer)."""
+    out = np.empty_like(a)
+    tmp = np.empty(a.shape[1])
+    for i, j, k in ((0, 1, 2), (1, 2, 0), (2, 0, 1)):
+        np.multiply(a[j], b[k], out=out[i])
+        np.multiply(a[k], b[j], out=tmp)
+        out[i] -= tmp
+    return out
 
 
 def _dot(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -98,7 +103,10 @@ def _take(A: np.ndarray, idx: np.ndarray) -> np.ndarray:
 
 def _scatter(idx: np.ndarray, vals: np.ndarray, n: int) -> np.ndarray:
     """(c, n): sums of the columns of vals (c, k) by target index."""
-    return np.stack([np.bincount(idx, row, n) for row in vals])
+    out = np.empty((len(vals), n))
+    for i, row in enumerate(vals):
+        out[i] = np.bincount(idx, row, n)
+    return out
 
 
 def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -109,14 +117,26 @@ def _unit(v: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 def _sym_outer(c: np.ndarray, e: np.ndarray) -> np.ndarray:
     """(6, k): c e e^T."""
     x, y, z = e
+    out = np.empty((6, e.shape[1]))
     cx, cy = c * x, c * y
-    return np.stack([cx * x, cy * y, c * z * z, cx * y, cx * z, cy * z])
+    np.multiply(cx, x, out=out[0])
+    np.multiply(cy, y, out=out[1])
+    np.multiply(c * z, z, out=out[2])
+    np.multiply(cx, y, out=out[3])
+    np.multiply(cx, z, out=out[4])
+    np.multiply(cy, z, out=out[5])
+    return out
 
 
 def _sym_matvec(S: np.ndarray, v: np.ndarray) -> np.ndarray:
     """S v for (6, k) symmetric S and (3, k) v."""
-    x, y, z = v
-    return np.stack([S[0] * x + S[3] * y + S[4] * z, S[3] * x + S[1] * y + S[5] * z, S[4] * x + S[5] * y + S[2] * z])
+    out = np.empty_like(v)
+    tmp = np.empty(v.shape[1])
+    for i, (p, q, r) in enumerate(((0, 3, 4), (3, 1, 5), (4, 5, 2))):
+        np.multiply(S[p], v[0], out=out[i])
+        out[i] += np.multiply(S[q], v[1], out=tmp)
+        out[i] += np.multiply(S[r], v[2], out=tmp)
+    return out
 
 
 def face_cross(Xt: np.ndarray, topo: CurvatureTopology) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -212,7 +232,7 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
         d = np.sqrt(np.maximum(2 * q - s * s, 0.0) + eps)
         Ev = q - (a + b) * s - (a - b) * d + a * a + b * b
         fs, fq = -(a + b) + (a - b) * s / d, 1.0 - (a - b) / d
-    E = float(np.dot(weight * Av, Ev))
+    E = float(np.sum(weight * Av * Ev))  # not np.dot: no BLAS (see curvature_opt)
     n = topo.n
     wA = weight * Av
     gs, gq = wA * fs, wA * fq
@@ -239,19 +259,17 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
     grad_e = (beta / elen) * Gamma_e - (beta * ge / (2 * elen**3)) * e
     G = _scatter(topo.e1, grad_e, n) - _scatter(topo.e0, grad_e, n)
     dbeta = ge / (2 * elen)
-    # beta = atan2((n1 x n2).e_hat, n1.n2): dbeta/dn1 = cos (n2 x e_hat) - sin n2, dbeta/dn2 = cos (e_hat x n1) - sin n1
-    n1, n2, sinb, cosb = p["n1"], p["n2"], p["sinb"], p["cosb"]
-    dc, ds_ = dbeta * cosb, dbeta * sinb
-    gn1 = dc * _cross(n2, eu) - ds_ * n2
-    gn2 = dc * _cross(eu, n1) - ds_ * n1
+    # beta = atan2((n1 x n2).e_hat, n1.n2) with n2 = cos n1 + sin (e_hat x n1): on the unit
+    # sphere dbeta/dn1 = -(e_hat x n1), dbeta/dn2 = e_hat x n2, tangent to it already
+    n1, n2 = p["n1"], p["n2"]
     mu, mlen = p["mu"], p["mlen"]
     mc = mlen.shape[0]
-    gmu = _scatter(topo.f1, gn1, mc) + _scatter(topo.f2, gn2, mc)
-    # unit face normals: d mu = (I - mu mu^T) dm / |m|;  vertex areas A_v = sum_f |m_f| / 6
+    gmu = _scatter(topo.f2, dbeta * _cross(eu, n2), mc) - _scatter(topo.f1, dbeta * _cross(eu, n1), mc)
+    # unit face normals: d mu = (I - mu mu^T) dm / |m| (gmu is tangent);  A_v = sum_f |m_f| / 6
     c0, c1, c2 = topo.corners
     gAf = (np.take(gA, c0) + np.take(gA, c1) + np.take(gA, c2)) / 6.0
     inv = 1.0 / np.maximum(mlen, 1e-300)
-    gm = (gmu - _dot(gmu, mu) * mu) * inv + gAf * mu
+    gm = gmu * inv + gAf * mu
     # vertex normals N = nv / |nv|, nv = sum_f m_f
     gnv = (gN - _dot(gN, N) * N) / np.maximum(p["nlen"], 1e-300)
     gm += _take(gnv, c0) + _take(gnv, c1) + _take(gnv, c2)

@@ -68,6 +68,14 @@ def face_edges(F: np.ndarray) -> np.ndarray:
     return np.unique(np.sort(he, axis=1), axis=0)
 
 
+def grow_rings(F: np.ndarray, mask: np.ndarray, rings: int = 1) -> np.ndarray:
+    """(n,) bool: ``mask`` grown by ``rings`` one-rings (vertices sharing a triangle)."""
+    out = np.asarray(mask, bool).copy()
+    for _ in range(rings):
+        out[F[out[F].any(axis=1)].ravel()] = True
+    return out
+
+
 def vertex_adjacency(F: np.ndarray, n: int) -> sp.csr_matrix:
     """Symmetric (n, n) 0/1 float adjacency of the triangles' vertices."""
     he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])

@@ -12,7 +12,7 @@ import numpy as np
 
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
-from .mesh import vertex_adjacency
+from .mesh import grow_rings
 
 __all__ = ["REGION_OPS", "region_targets", "edit_region"]
 
@@ -31,15 +31,6 @@ def region_targets(k1: np.ndarray, k2: np.ndarray, op: str, s: float = 1.0) -> t
     if op == "invert":
         return -k2, -k1
     raise OptionError(f"op must be one of {', '.join(REGION_OPS)}, not {op!r}")
-
-
-def _rings_from(F: np.ndarray, n: int, seeds: np.ndarray, rings: int) -> np.ndarray:
-    """(n,) bool: vertices within ``rings`` edge hops of the seed vertices."""
-    A = vertex_adjacency(F, n)
-    mark = seeds.astype(float)
-    for _ in range(rings):
-        mark = mark + A @ mark
-    return mark > 0
 
 
 def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int], op: str, *,
@@ -75,9 +66,9 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     free = in_region & ~touches_out
     if not free.any():
         raise CrestlineError("the region has no interior vertex to move")
-    k1, k2 = target_curvatures(X, F)
+    k1, k2 = target_curvatures(X, F, where=in_region)
     a, b = region_targets(k1, k2, op, s)
-    weight = (in_region & ~_rings_from(F, n, ~free, band)).astype(float) if band > 0 else in_region.astype(float)
+    weight = (in_region & ~grow_rings(F, ~free, band)).astype(float) if band > 0 else in_region.astype(float)
     a = np.where(in_region, a, k1)
     b = np.where(in_region, b, k2)
     pinned = ~free
