@@ -43,7 +43,7 @@ from .solvers import SPDSolver
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
 
-PRECOND_CONF = 1.0  # weight of the conformal Laplacian in the L-BFGS initial Hessian
+PRECOND_CONF = 0.5  # conformal Laplacian weight in the L-BFGS initial Hessian (measured: 0.5 beats 0.25-2)
 
 
 @dataclass
@@ -74,7 +74,7 @@ def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = N
         return k1, k2
     where = np.asarray(where, bool)
     Fw = F[where[F].any(axis=1)]
-    sub = np.unique(Fw)
+    sub = _used_vertices(Fw, len(X))
     loc = np.zeros(len(X), np.int64)
     loc[sub] = np.arange(len(sub))
     j1, j2, _ = tensor_curvatures(X[sub], CurvatureTopology.build(loc[Fw], len(sub)))
@@ -86,6 +86,13 @@ def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = N
 # The vector algebra below avoids BLAS on purpose: one BLAS call wakes OpenBLAS's worker threads,
 # which then spin between calls; measured on this 2-core machine, a solve ran 1.9x slower in
 # wall time (and used 3.6x the CPU time) than with plain ufuncs.
+
+
+def _used_vertices(F: np.ndarray, n: int) -> np.ndarray:
+    """Sorted vertex indices that F uses (np.unique without the sort)."""
+    used = np.zeros(n, dtype=bool)
+    used[F.ravel()] = True
+    return np.flatnonzero(used)
 
 
 def _vdot(x: np.ndarray, y: np.ndarray) -> float:
@@ -162,14 +169,16 @@ def optimize_curvature(
     pin[soft_idx] = False
     if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
-    mf, _, _ = face_cross(np.ascontiguousarray(ref.T), CurvatureTopology.faces_only(F))
+    refT = np.ascontiguousarray(ref.T)
+    d01 = np.take(refT, F[:, 0], axis=1) - np.take(refT, F[:, 1], axis=1)
+    h2 = float(np.mean(d01[0] ** 2 + d01[1] ** 2 + d01[2] ** 2))
+    mf, _, _ = face_cross(refT, CurvatureTopology.faces_only(F))
     area = 0.5 * float(np.sqrt(mf[0] ** 2 + mf[1] ** 2 + mf[2] ** 2).sum())
-    h2 = float(np.mean(np.sum((ref[F[:, 0]] - ref[F[:, 1]]) ** 2, axis=1)))
 
     # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
     near = grow_rings(F, ~pin, 1)
     keep_f = near[F].any(axis=1)
-    sub = np.unique(F[keep_f])
+    sub = _used_vertices(F[keep_f], n)
     loc = np.full(n, -1, np.int64)
     loc[sub] = np.arange(len(sub))
     Fs = loc[F[keep_f]]
