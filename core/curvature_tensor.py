@@ -54,16 +54,17 @@ class CurvatureTopology:
         he_to = np.roll(F, -1, axis=1).ravel()
         he_opp = np.roll(F, -2, axis=1).ravel()
         he_face = np.repeat(np.arange(m), 3)
-        key = he_from * n + he_to
-        rkey = he_to * n + he_from
-        order = np.argsort(key)
-        pos = np.searchsorted(key[order], rkey)
-        pos = np.clip(pos, 0, len(key) - 1)
-        twin = order[pos]
-        has = key[twin] == rkey
-        first = has & (he_from < he_to)  # each interior edge once
-        h = np.nonzero(first)[0]
-        t = twin[h]
+        # twins: half-edges with the same undirected key and opposite directions
+        key = np.minimum(he_from, he_to) * n + np.maximum(he_from, he_to)
+        order = np.argsort(key, kind="stable")
+        sk = key[order]
+        i = np.flatnonzero(sk[1:] == sk[:-1])
+        p, q = order[i], order[i + 1]
+        ok = he_from[p] == he_to[q]
+        p, q = p[ok], q[ok]
+        fwd = he_from[p] < he_to[p]
+        h = np.where(fwd, p, q)  # each interior edge once, as x0 < x1, in vertex order
+        t = np.where(fwd, q, p)
         return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t], n=n)
 
     @classmethod
