@@ -206,6 +206,8 @@ def optimize_curvature(
     pin_force[sub[pin_s]] = np.linalg.norm(G[pin_s], axis=1)
     diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum()),
                    "worst_angle_before_deg": float(_min_angles(X0[sub], Fs).min())}
+    if len(soft_idx):
+        diagnostics["soft_drift_h"] = float(np.linalg.norm(X[soft_idx] - X0[soft_idx], axis=1).max() / np.sqrt(h2))
     if Cs is not None:
         diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
     return OptimizeResult(X=X, foldovers=int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0)),

@@ -33,12 +33,32 @@ def _current_shape(mesh_obj):
     return X if X is not None else mesh_io.read_vertices(mesh_obj.data)
 
 
+class _Progress:
+    """The solver's progress callback: Blender's progress cursor, begun on the first iteration."""
+
+    def __init__(self, context, iterations: int):
+        self.wm, self.n, self.on = context.window_manager, iterations, False
+
+    def __call__(self, it: int, energy: float) -> bool:
+        if not self.on:
+            self.wm.progress_begin(0, self.n)
+            self.on = True
+        self.wm.progress_update(min(it, self.n))
+        return False  # an operator's execute cannot be interrupted
+
+    def end(self) -> None:
+        if self.on:
+            self.wm.progress_end()
+            self.on = False
+
+
 def _report(op, mesh_obj, res, t0, what):
     state = "converged" if res.converged else res.message
     dt = time.perf_counter() - t0
+    drift = max(res.diagnostics.get("soft_drift_h", 0.0), res.diagnostics.get("point_drift_h", 0.0))
     op.report({"INFO"}, f"{mesh_obj.name}: {what}: {state} in {res.iterations} iterations, {dt:.1f} s; "
               f"fold-overs {res.foldovers}, worst angle {res.worst_angle_deg:.1f} deg, max pin force "
-              f"{res.pin_force.max():.2e}")
+              f"{res.pin_force.max():.2e}" + (f", soft constraints drifted {drift:.2f} h" if drift else ""))
     if res.foldovers:
         op.report({"WARNING"}, f"{res.foldovers} triangles folded over")
 
@@ -78,6 +98,7 @@ class _LineEdit:
 
     def execute(self, context):
         t0 = time.perf_counter()
+        prog = _Progress(context, self.iterations)
         try:
             mesh_obj, fo, V, F = _read(context)
             X = _current_shape(mesh_obj)
@@ -88,11 +109,14 @@ class _LineEdit:
             for c in _line_choice(fo, self.curve_index):  # one solve per chosen line
                 P = pts["position"][pts["curve_of_point"] == c]
                 res = edit_feature(X, F, P, KIND_NAMES[int(kinds[c])], self.op_name,
-                                   width=self.width or None, max_iterations=self.iterations, **self.extra())
+                                   width=self.width or None, max_iterations=self.iterations, progress=prog,
+                                   **self.extra())
                 X = res.X
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
+        finally:
+            prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, X)
         _report(self, mesh_obj, res, t0, self.bl_label)
         return {"FINISHED"}
@@ -144,6 +168,7 @@ class _RegionEdit:
 
     def execute(self, context):
         t0 = time.perf_counter()
+        prog = _Progress(context, self.iterations)
         try:
             mesh_obj, fo = resolve_objects(context)  # flushes a mesh Edit Mode, selection included
             me = mesh_obj.data
@@ -163,14 +188,16 @@ class _RegionEdit:
             X = _current_shape(mesh_obj)
             line_vertices = [np.unique(ln.edges) for ln in flines]
             res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
-                              max_iterations=self.iterations, lines=line_vertices)
+                              max_iterations=self.iterations, progress=prog, lines=line_vertices)
             if self.soften_conflicts and res.diagnostics.get("conflicts"):
                 res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
-                                  max_iterations=self.iterations, lines=line_vertices,
+                                  max_iterations=self.iterations, progress=prog, lines=line_vertices,
                                   soften=res.diagnostics["relaxation"]["soften"])
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
+        finally:
+            prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         # the labels used, so the panel and Select Feature Region agree with this edit
         attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
@@ -247,6 +274,7 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
 
     def execute(self, context):
         t0 = time.perf_counter()
+        prog = _Progress(context, self.iterations)
         try:
             mesh_obj, fo = resolve_objects(context)
             V, F, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
@@ -261,10 +289,12 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
                 active[F[faces_in].ravel()] = True
                 active[F[~faces_in].ravel()] = False
             res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], active=active,
-                                    k_conf=self.conformal, max_iterations=self.iterations)
+                                    k_conf=self.conformal, max_iterations=self.iterations, progress=prog)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
+        finally:
+            prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         _report(self, mesh_obj, res, t0, "Restore Curvature")
         return {"FINISHED"}
@@ -305,14 +335,17 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
 
     def execute(self, context):
         t0 = time.perf_counter()
+        prog = _Progress(context, self.iterations)
         try:
             mesh_obj, fo, V, F = _read(context)
             P, c = self._drawn(context, mesh_obj, fo)
             res = add_feature(_current_shape(mesh_obj), F, P, self.kind, s=self.factor, width=self.width,
-                              max_iterations=self.iterations)
+                              max_iterations=self.iterations, progress=prog)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
+        finally:
+            prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         cv = fo.data
         kind_value = 0 if self.kind == "ridge" else 1

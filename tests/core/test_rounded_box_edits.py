@@ -1,12 +1,12 @@
-"""Acceptance cases on a rounded box (superellipsoid p = 6): flatten a face region, sharpen an
-edge ridge."""
+"""Acceptance cases on a rounded box (superellipsoid p = 6): flatten a face region; sharpen,
+blur and erase an edge ridge."""
 
 import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
 from core import extract_feature_lines, principal_curvatures, shapes
-from core.curvature_opt import _min_angles, target_curvatures
+from core.curvature_opt import target_curvatures
 from core.feature_ops import edit_feature
 from core.region_ops import edit_region
 from core.segmentation import segment_by_lines
@@ -42,7 +42,7 @@ def test_flatten_a_face(box):
     ratio = np.mean(np.abs(j1[core_v]) + np.abs(j2[core_v])) / np.mean(np.abs(k1[core_v]) + np.abs(k2[core_v]))
     assert ratio <= 0.05, ratio
     assert np.abs(r.X[vout] - V[vout]).max() <= 1e-6  # the enclosing lines and the rest: hard pins
-    assert r.foldovers == 0 and r.worst_angle_deg >= 0.5 * _min_angles(V, F).min()
+    assert r.foldovers == 0 and r.worst_angle_deg >= 0.5 * r.diagnostics["worst_angle_before_deg"]
 
 
 def test_sharpen_an_edge_ridge(box):
@@ -56,3 +56,30 @@ def test_sharpen_an_edge_ridge(box):
     before = principal_curvatures(V, F).k1[idx].mean()
     after = principal_curvatures(r.X, F).k1[idx].mean()
     assert after >= 1.5 * before, (before, after)
+
+
+def _ridge_cover(lines, pts, h):
+    """Fraction of pts within 1 h of a re-extracted ridge."""
+    ridges = [ln.points for ln in lines if ln.kind == "ridge"]
+    if not ridges:
+        return 0.0
+    return float(np.mean(cKDTree(np.concatenate(ridges)).query(pts)[0] <= h))
+
+
+def test_blur_an_edge_ridge_lowers_it_and_keeps_it(box):
+    V, F, res, tri = box
+    ridge = max((ln for ln in res.lines if ln.kind == "ridge"), key=lambda ln: ln.length)
+    r = edit_feature(V, F, ridge.points, "ridge", "blur", max_iterations=400)
+    idx = cKDTree(V).query(ridge.points)[1]
+    assert principal_curvatures(r.X, F).k1[idx].mean() < 0.95 * principal_curvatures(V, F).k1[idx].mean()
+    assert _ridge_cover(extract_feature_lines(r.X, F).lines, ridge.points, res.h) >= 0.9
+
+
+def test_erase_an_edge_ridge_keeps_the_others(box):
+    V, F, res, tri = box
+    ridge = max((ln for ln in res.lines if ln.kind == "ridge"), key=lambda ln: ln.length)
+    r = edit_feature(V, F, ridge.points, "ridge", "erase", max_iterations=400)
+    again = extract_feature_lines(r.X, F).lines
+    assert _ridge_cover(again, ridge.points, res.h) <= 0.1
+    for other in (ln for ln in res.lines if ln is not ridge):
+        assert _ridge_cover(again, other.points, res.h) >= 0.5  # the erase band reaches the ends of its neighbours
