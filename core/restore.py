@@ -7,9 +7,9 @@ on mesh edges, not on those edges' vertices); everything outside the active area
 Mesh quality: the paper keeps triangles conformal to the pre-deformation ones. Between lines
 that moved apart the surface *must* stretch anisotropically to become flat again, and that
 term then buys conformality by bending: measured on two bumps pulled apart (tests), the
-flat region between them keeps 75 % of its dent at k_conf = 0.01 and still 27 % at 1e-4. The
-default therefore regularises with a weak tangential anchor instead (k_tangent: vertices
-slide little along the surface, normal motion is free): 97 % of the dent goes, the line
+flat region between them keeps 32 % of its curvature deviation at k_conf = 0.01 and 13 % at
+1e-3. The default therefore regularises with a weak tangential anchor instead (k_tangent:
+vertices slide little along the surface, normal motion is free): 4.5 % remains and the line
 points stay within 0.01 h. ``k_conf > 0`` brings the conformal term back (reference: the
 pre-deformation triangles).
 """
