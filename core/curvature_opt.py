@@ -12,10 +12,13 @@
 * Only the faces that can change the energy are evaluated: those touching a free vertex or
   one of its neighbours (a vertex's tensor depends on its one-ring only).
 
-Solver: L-BFGS (two-loop recursion) whose initial inverse Hessian is one fixed sparse SPD
-matrix B = k_pc L M^-1 L + k_conf L / h^2 + mass (cotangent L and lumped M of the reference),
-factorised once per solve; a backtracking Armijo line search that rejects any step flipping a
-triangle (checked before the energy is evaluated). Returns the shape and diagnostics,
+Solver: L-BFGS (Nocedal & Wright, Alg. 7.4) whose initial inverse Hessian is gamma B^-1 with
+one fixed sparse SPD matrix B = k_pc L M^-1 L + 0.5 k_conf L / h^2 + mass (cotangent L and
+lumped M of the reference; the soft terms' Hessians added), factorised once per solve. B^-1 g
+is kept for every accepted gradient, so the two-loop recursion needs one back-substitution
+per iteration. A backtracking Armijo line search rejects any step that flips a triangle
+(checked before the energy is evaluated). Converged: the last ``window`` iterations together
+lowered E by less than ``tol`` times the decrease so far. Returns the shape and diagnostics,
 including the reaction force the pins absorb (large values flag constraints in conflict with
 the targets).
 """
