@@ -102,9 +102,10 @@ def _vdot(x: np.ndarray, y: np.ndarray) -> float:
     return float(np.einsum("i,i->", x.ravel(), y.ravel()))
 
 
-def _axpy(a: float, x: np.ndarray, y: np.ndarray) -> None:
-    """y += a x in place (y contiguous)."""
-    y += a * x
+def _axpy(a: float, x: np.ndarray, y: np.ndarray, tmp: np.ndarray) -> None:
+    """y += a x in place, through the scratch array tmp (no allocation)."""
+    np.multiply(x, a, out=tmp)
+    y += tmp
 
 
 def _min_angles(X, F):
@@ -172,10 +173,8 @@ def optimize_curvature(
     pin[soft_idx] = False
     if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
-    refT = np.ascontiguousarray(ref.T)
-    d01 = np.take(refT, F[:, 0], axis=1) - np.take(refT, F[:, 1], axis=1)
-    h2 = float(np.mean(d01[0] ** 2 + d01[1] ** 2 + d01[2] ** 2))
-    mf, _, _ = face_cross(refT, CurvatureTopology.faces_only(F))
+    mf, d01, _ = face_cross(np.ascontiguousarray(ref.T), CurvatureTopology.faces_only(F))
+    h2 = float(np.mean(d01[0] ** 2 + d01[1] ** 2 + d01[2] ** 2))  # mean squared length of edges (x0, x1)
     area = 0.5 * float(np.sqrt(mf[0] ** 2 + mf[1] ** 2 + mf[2] ** 2).sum())
 
     # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
@@ -303,6 +302,7 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     X = X0.copy()
     E, G, m = energy(X, None)
     g = G[free]
+    tmp = np.empty_like(g)
     pg = pre.solve(g)  # B^-1 g: with B^-1 y = B^-1 g' - B^-1 g stored, one solve per iteration
     S, Yh, PY, rho = [], [], [], []
     gamma = 1.0
@@ -319,11 +319,11 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
         for s_, y_, py_, r_ in zip(reversed(S), reversed(Yh), reversed(PY), reversed(rho), strict=True):
             al = r_ * _vdot(s_, qv)
             alphas.append(al)
-            _axpy(-al, y_, qv)
-            _axpy(-al, py_, pq)
+            _axpy(-al, y_, qv, tmp)
+            _axpy(-al, py_, pq, tmp)
         r = gamma * pq
         for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
-            _axpy(al - r_ * _vdot(y_, r), s_, r)
+            _axpy(al - r_ * _vdot(y_, r), s_, r, tmp)
         d = -r
         slope = _vdot(g, d)
         if slope >= 0:  # not a descent direction: restart from the preconditioned gradient

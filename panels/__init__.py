@@ -111,7 +111,43 @@ class VIEW3D_PT_crestline_smooth(bpy.types.Panel):
             box.operator("curves.crestline_set_smooth_weights")
 
 
-classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform, VIEW3D_PT_crestline_smooth)
+class VIEW3D_PT_crestline_curvature(bpy.types.Panel):
+    """Curvature edits on the "Crestline" shape key; options in each operator's redo panel."""
+
+    bl_space_type = "VIEW_3D"
+    bl_region_type = "UI"
+    bl_category = "Crestline"
+    bl_label = "Curvature"
+    bl_options = {"DEFAULT_CLOSED"}
+
+    def draw(self, context):
+        layout = self.layout
+        col = layout.column(align=True)
+        col.label(text="Selected lines")
+        row = col.row(align=True)
+        row.operator("mesh.crestline_sharpen", text="Sharpen")
+        row.operator("mesh.crestline_blur", text="Blur")
+        row.operator("mesh.crestline_erase", text="Erase")
+        col.operator("mesh.crestline_add_feature", icon="ADD")
+        col = layout.column(align=True)
+        col.label(text="Regions under the selected faces")
+        row = col.row(align=True)
+        row.operator("mesh.crestline_region_flatten", text="Flatten")
+        row.operator("mesh.crestline_region_scale", text="Scale")
+        row.operator("mesh.crestline_region_invert", text="Invert")
+        layout.operator("mesh.crestline_restore_curvature", icon="LOOP_BACK")
+        col = layout.column(align=True)
+        col.label(text="Line adjustments (then deform)")
+        row = col.row(align=True)
+        row.operator("curves.crestline_straighten", text="Straighten")
+        row.operator("curves.crestline_planarize", text="Planarize")
+        row = col.row(align=True)
+        row.operator("curves.crestline_circularize", text="Circularize")
+        row.operator("curves.crestline_smooth_line", text="Smooth")
+
+
+classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform, VIEW3D_PT_crestline_smooth,
+           VIEW3D_PT_crestline_curvature)
 
 
 def register() -> None:
