@@ -14,7 +14,7 @@ from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
 from .mesh import grow_rings
 
-__all__ = ["REGION_OPS", "region_targets", "edit_region"]
+__all__ = ["REGION_OPS", "region_targets", "edit_region", "enclosing_lines", "planarize_enclosing_lines"]
 
 REGION_OPS = ("flatten", "scale", "invert")
 
@@ -31,6 +31,55 @@ def region_targets(k1: np.ndarray, k2: np.ndarray, op: str, s: float = 1.0) -> t
     if op == "invert":
         return -k2, -k1
     raise OptionError(f"op must be one of {', '.join(REGION_OPS)}, not {op!r}")
+
+
+def enclosing_lines(F: np.ndarray, face_region: np.ndarray, region: int | list[int], line_edges: list[np.ndarray],
+                    *, share: float = 0.5) -> list[int]:
+    """Indices of the lines that bound the region: at least ``share`` of a line's points lie on
+    an edge with a vertex of the region (a line that only touches it at a corner does not)."""
+    in_region = np.zeros(int(F.max()) + 1, dtype=bool)
+    in_region[F[np.isin(face_region, np.atleast_1d(region))].ravel()] = True
+    return [i for i, e in enumerate(line_edges)
+            if len(e) and float(np.mean(in_region[np.asarray(e, np.int64)].any(axis=1))) >= share]
+
+
+def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int],
+                              lines: list, *, tol: float = 1e-6, iterations: int = 20):
+    """Zhou et al. §3.2: before flattening, project the lines that bound the region onto their
+    common best-fit plane and deform the mesh (ARAP) to follow; every other
+    line holds its place. ``lines``: records with ``edges`` (p, 2) and ``t`` (p,) on this mesh.
+
+    Returns (X', {line index: new points (p, 3)}, the largest offset in h); X' is X and the dict
+    empty when the lines are already planar within ``tol`` h.
+    """
+    from .binding import edge_rows
+    from .deform_job import deform_to_curves
+    from .line_adjust import best_fit_plane
+
+    X = np.asarray(X, float)
+    h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
+    pts = []
+    for ln in lines:
+        ei, ew = edge_rows(ln.edges, ln.t)
+        pts.append(ew[:, :1] * X[ei[:, 0]] + ew[:, 1:] * X[ei[:, 1]])  # where the line is on X
+    chosen = enclosing_lines(F, face_region, region, [ln.edges for ln in lines])
+    if not chosen:
+        raise CrestlineError("no feature line encloses the region")
+    P = np.concatenate([pts[i] for i in chosen])
+    if len(P) < 3:
+        raise CrestlineError("the enclosing lines have fewer than 3 points: no plane fits them")
+    c, nrm = best_fit_plane(P)
+    offset = float(np.abs((P - c) @ nrm).max() / h)
+    if offset <= tol:
+        return X, {}, offset
+    new = {i: pts[i] - np.outer((pts[i] - c) @ nrm, nrm) for i in chosen}
+    position = np.concatenate([new.get(i, pts[i]) for i in range(len(lines))])
+    rest = np.concatenate(pts)
+    res = deform_to_curves(X, F, position=position, rest=rest, edges=np.concatenate([ln.edges for ln in lines]),
+                           t=np.concatenate([ln.t for ln in lines]),
+                           curve_of_point=np.repeat(np.arange(len(lines)), [len(p) for p in pts]),
+                           method="arap", iterations=iterations)
+    return res.X, new, offset
 
 
 def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int], op: str, *,

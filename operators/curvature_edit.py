@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core import CrestlineError
 from ..core.feature_ops import add_feature, edit_feature
-from ..core.region_ops import edit_region
+from ..core.region_ops import edit_region, planarize_enclosing_lines
 from ..core.restore import restore_curvature
 from ..core.segmentation import segment_by_lines
 from . import curves_io, mesh_io, shape_keys
@@ -150,6 +150,17 @@ class MESH_OT_crestline_erase(_LineEdit, bpy.types.Operator):
     op_name = "erase"
 
 
+def _move_curve_points(cv, moves) -> None:
+    """Set the positions of feature-curve points: moves = [(point indices, (p, 3) positions)]."""
+    P = np.empty(len(cv.points) * 3, np.float32)
+    cv.attributes["position"].data.foreach_get("vector", P)
+    P = P.reshape(-1, 3)
+    for idx, pos in moves:
+        P[idx] = pos
+    cv.attributes["position"].data.foreach_set("vector", P.ravel())
+    cv.update_tag()
+
+
 class _RegionEdit:
     bl_options = {"REGISTER", "UNDO"}
     op_name = ""
@@ -186,6 +197,13 @@ class _RegionEdit:
             if max(wanted) > tri_region.max():
                 raise CrestlineError(f"region {max(wanted)} does not exist ({tri_region.max() + 1} regions)")
             X = _current_shape(mesh_obj)
+            planarized = ""
+            if self.op_name == "flatten" and self.planarize:
+                X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
+                if new:
+                    _move_curve_points(fo.data, [(flines[i].point_index, P) for i, P in new.items()])
+                    planarized = (f"; planarized {len(new)} enclosing line(s) (up to {offset:.2f} h off their plane) "
+                                  "and deformed the mesh to follow")
             line_vertices = [np.unique(ln.edges) for ln in flines]
             res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
                               max_iterations=self.iterations, progress=prog, lines=line_vertices)
@@ -203,13 +221,13 @@ class _RegionEdit:
         attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
         if attr.domain == "FACE" and attr.data_type == "INT":
             attr.data.foreach_set("value", poly_region.astype(np.int32))
-        _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted})")
+        _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")
         conflicts = res.diagnostics.get("conflicts") or []
         if conflicts:
             names = ", ".join(f"curve {flines[i].index} (pin force {f:.2g})" for i, f in conflicts)
             self.report({"WARNING"}, f"Conflict: the pinned feature line(s) {names} cannot hold while the region "
                         "meets its curvature targets; enable 'Soften Conflicting Lines' (redo panel) to relax them, "
-                        "or planarize the lines first")
+                        "or turn on 'Planarize Lines First'")
         return {"FINISHED"}
 
 
@@ -219,6 +237,10 @@ class MESH_OT_crestline_region_flatten(_RegionEdit, bpy.types.Operator):
     bl_idname = "mesh.crestline_region_flatten"
     bl_label = "Flatten Region"
     op_name = "flatten"
+    planarize: BoolProperty(
+        name="Planarize Lines First", default=True,
+        description="Project the enclosing lines onto their common best-fit plane and deform the mesh to follow "
+                    "before flattening (Zhou et al. 3.2); off: flatten against the lines as they are")
 
 
 class MESH_OT_crestline_region_scale(_RegionEdit, bpy.types.Operator):

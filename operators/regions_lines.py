@@ -30,7 +30,7 @@ def feature_lines(cv) -> list[SimpleNamespace]:
         ok = e[:, 0] != e[:, 1]
         if ok.sum() >= 2:
             lines.append(SimpleNamespace(points=pts["rest"][sl][ok], edges=e[ok], t=pts["t"][sl][ok],
-                                         closed=bool(cyc[c]), index=c))
+                                         closed=bool(cyc[c]), index=c, point_index=offs[c] + np.flatnonzero(ok)))
     return lines
 
 

@@ -86,6 +86,30 @@ def test_restore_in_selected_regions_keeps_the_rest(bump):
     assert np.abs(Y[top] - X[top]).max() > 0
 
 
+def test_flatten_planarizes_a_saddle_shaped_rim_first(bump):
+    ob, fo, V, F = bump
+    th, r = np.arctan2(V[:, 1], V[:, 0]), np.linalg.norm(V[:, :2], axis=1)
+    X = V.copy()
+    X[:, 2] += 0.05 * np.cos(2 * th) * np.exp(-(((r - 0.48) / 0.15) ** 2))  # the rim becomes a saddle
+    ob.data.vertices.foreach_set("co", X.astype(np.float32).ravel())
+    assert bpy.ops.mesh.crestline_segment() == {"FINISHED"}
+    reg = np.empty(len(F), np.int32)
+    ob.data.attributes["crest_region"].data.foreach_get("value", reg)
+    inner = int(reg[np.argmin(np.linalg.norm(V[F].mean(1)[:, :2], axis=1))])
+    assert bpy.ops.mesh.crestline_region_flatten(region=inner) == {"FINISHED"}
+    P1 = curve_attr(fo.data, "position", 3)
+    c = P1.mean(0)
+    n = np.linalg.svd(P1 - c)[2][-1]
+    assert np.abs((P1 - c) @ n).max() < 1e-3  # the enclosing line now lies in a plane
+    Y = key(ob)
+    e = curve_attr(fo.data, "crest_edge", 2, dtype=np.int32)
+    t = curve_attr(fo.data, "crest_t")[:, None]
+    on_mesh = (1 - t) * Y[e[:, 0]] + t * Y[e[:, 1]]
+    assert np.abs((on_mesh - c) @ n).max() < 1e-3  # and the surface follows it
+    top = int(np.argmax(V[:, 2]))
+    assert abs((Y[top] - c) @ n) < 0.01  # the inside is flat in that plane
+
+
 def test_restore_needs_a_deformation_first(bump):
     ob, fo, V, F = bump
     with pytest.raises(RuntimeError, match="deform the mesh first"):

@@ -68,3 +68,28 @@ def test_flattening_inside_a_non_planar_line_is_a_named_conflict_and_the_relaxat
     soft = edit_region(X, F, tri, inner, "flatten", lines=lines, soften=hard.diagnostics["relaxation"]["soften"],
                        max_iterations=400)
     assert soft.converged
+
+
+def test_flatten_after_planarizing_the_enclosing_line_has_no_conflict():
+    """Zhou et al. §3.2: the enclosing lines are planarised (and the mesh deformed to follow)
+    before flattening, so a saddle-shaped rim no longer conflicts with flat targets."""
+    from core.line_adjust import best_fit_plane
+    from core.region_ops import planarize_enclosing_lines
+
+    V, F = shapes.gaussian_bump(6000)
+    res = extract_feature_lines(V, F)
+    tri, _ = segment_by_lines(V, F, res.lines)
+    inner = tri[np.argmin(np.linalg.norm(V[F].mean(1)[:, :2], axis=1))]
+    th, r = np.arctan2(V[:, 1], V[:, 0]), np.linalg.norm(V[:, :2], axis=1)
+    X = V.copy()
+    X[:, 2] += 0.05 * np.cos(2 * th) * np.exp(-(((r - 0.48) / 0.15) ** 2))  # a saddle-shaped rim
+    Y, new, offset = planarize_enclosing_lines(X, F, tri, inner, res.lines)
+    assert list(new) == [0] and offset > 1  # the rim was ~2 h off its plane
+    ln = res.lines[0]
+    P = (1 - ln.t)[:, None] * Y[ln.edges[:, 0]] + ln.t[:, None] * Y[ln.edges[:, 1]]
+    c, n = best_fit_plane(P)
+    assert np.abs((P - c) @ n).max() <= 0.01 * res.h, np.abs((P - c) @ n).max() / res.h  # planar
+    lines = [np.unique(ln.edges) for ln in res.lines]
+    flat = edit_region(Y, F, tri, inner, "flatten", lines=lines, max_iterations=400)
+    assert flat.converged and flat.diagnostics["conflicts"] == []
+    assert planarize_enclosing_lines(Y, F, tri, inner, res.lines, tol=1e-3)[1] == {}  # already planar: untouched
