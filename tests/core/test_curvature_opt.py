@@ -1,5 +1,5 @@
-"""The curvature-optimisation engine (work in progress for the curvature-editing issue):
-exact gradients, scale behaviour, and a sphere grown by halving its curvatures."""
+"""The curvature-optimisation engine: exact gradients, scale behaviour, a sphere grown by
+halving its curvatures, soft point constraints and cancellation."""
 
 import numpy as np
 import pytest
@@ -54,7 +54,7 @@ def test_sphere_grows_to_radius_two_when_its_curvatures_are_halved():
     R = np.linalg.norm(r.X - r.X.mean(0), axis=1)
     assert r.converged, r.message
     assert abs(R.mean() - 2.0) < 1e-3 and R.std() < 1e-3
-    assert r.foldovers == 0 and r.worst_angle_deg > 0.9 * np.degrees(np.arccos(1))  # no fold
+    assert r.foldovers == 0 and r.worst_angle_deg >= 0.5 * r.diagnostics["worst_angle_before_deg"]
     assert r.pin_force[0] >= 0 and np.all(r.pin_force[1:] == 0)
 
 
@@ -63,3 +63,28 @@ def test_cancel_keeps_the_original_shape():
     k1, k2 = target_curvatures(V, F)
     r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], progress=lambda it, E: it >= 3)
     assert r.cancelled and np.array_equal(r.X, V)
+
+
+def test_targets_on_a_vertex_subset_match_the_whole_mesh():
+    V, F = shapes.gaussian_bump(3000)
+    where = np.linalg.norm(V[:, :2], axis=1) < 0.5
+    k1, k2 = target_curvatures(V, F)
+    j1, j2 = target_curvatures(V, F, where=where)
+    assert np.allclose(j1[where], k1[where], rtol=0, atol=1e-12) and np.allclose(j2[where], k2[where], atol=1e-12)
+    assert np.all(j1[~where] == 0)
+
+
+def test_soft_points_hold_a_line_on_its_edges():
+    """points=(C, P): points on the edges of a small polar cap held softly while the sphere grows
+    (by translation it can keep them)."""
+    from core.binding import edge_rows, rows_matrix
+
+    V, F = shapes.ellipsoid(2000, 1.0, 1.0, 1.0)
+    k1, k2 = target_curvatures(V, F)
+    E = F[V[F].mean(1)[:, 2] > 0.97][:, :2]
+    C = rows_matrix(*edge_rows(E, np.full(len(E), 0.3)), len(V))
+    r = optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, points=(C, C @ V), max_iterations=300)
+    h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
+    assert r.diagnostics["point_drift_h"] == pytest.approx(np.linalg.norm(C @ r.X - C @ V, axis=1).max() / h, rel=0.05)
+    assert r.diagnostics["point_drift_h"] < 0.5  # held, although everything else doubles in size
+    assert np.linalg.norm(r.X - r.X.mean(0), axis=1).max() > 1.5
