@@ -224,7 +224,8 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     free = np.nonzero(~pin)[0]
     topo = CurvatureTopology.build(F, n)
     Lr = cotangent_laplacian(ref, F) if k_conf > 0 else None
-    _, Aref = face_normals_areas(ref, F)
+    mref = face_cross(np.ascontiguousarray(ref.T), topo)[0]
+    Aref = 0.5 * np.sqrt(mref[0] ** 2 + mref[1] ** 2 + mref[2] ** 2)
     Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
     soft_w = None
     if len(soft_idx):

@@ -27,14 +27,17 @@ def uniform_laplacian(n: int, E: np.ndarray) -> sp.csr_matrix:
 def cotangent_weights(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Half-edge cotangent weights: for every face corner k the edge opposite it, ``(i, j)`` and
     ``w = cot(angle at k) / 2``. Returns (IJ (3m, 2), w (3m,))."""
-    P = V[F]
+    F = np.asarray(F, np.int64)
+    Vt = np.ascontiguousarray(np.asarray(V, np.float64).T)
+    P = [np.take(Vt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3)]
     IJ, w = [], []
     for k in range(3):
         i, j = (k + 1) % 3, (k + 2) % 3
-        a = P[:, i] - P[:, k]
-        b = P[:, j] - P[:, k]
-        cr = np.linalg.norm(np.cross(a, b), axis=1)
-        cot = np.einsum("ij,ij->i", a, b) / np.maximum(cr, 1e-300)
+        a = P[i] - P[k]
+        b = P[j] - P[k]
+        cr = np.sqrt((a[1] * b[2] - a[2] * b[1]) ** 2 + (a[2] * b[0] - a[0] * b[2]) ** 2
+                     + (a[0] * b[1] - a[1] * b[0]) ** 2)
+        cot = (a[0] * b[0] + a[1] * b[1] + a[2] * b[2]) / np.maximum(cr, 1e-300)
         IJ.append(F[:, [i, j]])
         w.append(0.5 * cot)
     return np.concatenate(IJ), np.concatenate(w)
@@ -46,6 +49,6 @@ def cotangent_laplacian(V: np.ndarray, F: np.ndarray) -> sp.csr_matrix:
     n = len(V)
     IJ, w = cotangent_weights(V, F)
     i, j = IJ[:, 0], IJ[:, 1]
-    W = sp.coo_matrix((np.concatenate([w, w]), (np.concatenate([i, j]), np.concatenate([j, i]))), shape=(n, n))
-    W = W.tocsr()
-    return (sp.diags(np.asarray(W.sum(axis=1)).ravel()) - W).tocsr()
+    rows, vals = np.concatenate([i, j]), np.concatenate([w, w])
+    W = sp.csr_matrix((vals, (rows, np.concatenate([j, i]))), shape=(n, n))
+    return (sp.diags(np.bincount(rows, vals, n)) - W).tocsr()
