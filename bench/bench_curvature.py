@@ -6,7 +6,8 @@ to convergence, per operation and active-region size (one process, one core).
 * grow: a sphere whose estimator curvatures are halved (all vertices active, one pinned).
 * flatten / invert: the region inside a Gaussian bump's valley line (the rest pinned).
 
-t_conv is the whole call (targets, set-up, factorisation, iterations), median of --repeat runs.
+t_conv is the whole call (targets, set-up, factorisation, iterations), median of --repeat runs,
+every run cold (no cached factorisation).
 d_ref is the largest distance (in h) between the converged shape and a reference solve run to
 a 1000x tighter tolerance: what stopping at "converged" leaves undone.
 """
@@ -32,7 +33,8 @@ from core.segmentation import segment_by_lines  # noqa: E402
 def sphere_case(n):
     V, F = shapes.ellipsoid(n, 1.0, 1.0, 1.0)
     k1, k2 = target_curvatures(V, F)
-    return V, F, (lambda **kw: optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], max_iterations=1000, **kw))
+    return V, F, (lambda **kw: optimize_curvature(V, F, 0.5 * k1, 0.5 * k2, pinned=[0], max_iterations=1000,
+                                                  cache=None, **kw))
 
 
 def region_case(n, op):
@@ -40,7 +42,7 @@ def region_case(n, op):
     res = extract_feature_lines(V, F)
     tri, _ = segment_by_lines(V, F, res.lines)
     inner = tri[np.argmin(np.linalg.norm(V[F].mean(1)[:, :2], axis=1))]
-    return V, F, (lambda **kw: edit_region(V, F, tri, inner, op, max_iterations=1000, **kw))
+    return V, F, (lambda **kw: edit_region(V, F, tri, inner, op, max_iterations=1000, cache=None, **kw))
 
 
 def measure(run, V, F, repeat, reference):

@@ -32,6 +32,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
+from .cache import FactorCache
 from .curvature_tensor import (
     CurvatureTopology,
     curvature_energy,
@@ -42,10 +43,11 @@ from .curvature_tensor import (
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian
 from .mesh import face_normals_areas, grow_rings
-from .solvers import SPDSolver
+from .solvers import SPDSolver, array_key
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
 
+PRECOND_CACHE = FactorCache(capacity=2)  # factorised initial Hessians, by content
 PRECOND_CONF = 0.5  # conformal Laplacian weight in the L-BFGS initial Hessian (measured: 0.5 beats 0.25-2)
 
 
@@ -142,6 +144,7 @@ def optimize_curvature(
     memory: int = 10,
     smooth_energy: bool = False,
     progress: Callable[[int, float], bool | None] | None = None,
+    cache: FactorCache | None = PRECOND_CACHE,
 ) -> OptimizeResult:
     """Minimise E over the unpinned vertices, starting from X0 (see the module docstring).
 
@@ -155,7 +158,9 @@ def optimize_curvature(
     ``reference`` is the shape whose triangles the conformal term preserves (default X0).
     ``progress(it, E)`` is called every iteration; returning True cancels (the start shape is
     then returned). Converged: the last ``window`` iterations together lowered E by less than
-    ``tol`` times the decrease so far (or E reached 1e-12 of its start).
+    ``tol`` times the decrease so far (or E reached 1e-12 of its start). ``cache`` keeps the
+    factorised initial Hessian keyed by its entries, so re-running an edit with other targets
+    (a redo-panel tweak) skips the factorisation; None disables it.
     """
     X0 = np.asarray(X0, float)
     F = np.asarray(F, np.int64)
@@ -197,8 +202,8 @@ def optimize_curvature(
     res = _solve(X0[sub], Fs, np.asarray(a, float)[sub], np.asarray(b, float)[sub], (w * near)[sub], pin[sub],
                  loc[soft_idx], (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent, k_pc=k_pc,
                  k_conf=k_conf, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
-                 smooth=smooth_energy, progress=progress)
-    Xs, G, pin_s = res.pop("X"), res.pop("G"), pin[sub]
+                 smooth=smooth_energy, progress=progress, cache=cache)
+    Xs, G, pin_s, cached = res.pop("X"), res.pop("G"), pin[sub], res.pop("factor_cached")
     X = X0.copy()
     X[sub] = Xs
     # quality in the evaluated area (nothing else moved)
@@ -207,6 +212,7 @@ def optimize_curvature(
     pin_force = np.zeros(n)
     pin_force[sub[pin_s]] = np.linalg.norm(G[pin_s], axis=1)
     diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum()),
+                   "factor_cached": cached,
                    "worst_angle_before_deg": float(_min_angles(X0[sub], Fs).min())}
     if len(soft_idx):
         diagnostics["soft_drift_h"] = float(np.linalg.norm(X[soft_idx] - X0[soft_idx], axis=1).max() / np.sqrt(h2))
@@ -218,7 +224,7 @@ def optimize_curvature(
 
 
 def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tangent, k_pc, k_conf,
-           max_iterations, tol, window, memory, smooth, progress) -> dict:
+           max_iterations, tol, window, memory, smooth, progress, cache) -> dict:
     """L-BFGS on one (sub-)mesh; h2 and area are the whole mesh's normalisation."""
     n = len(X0)
     free = np.nonzero(~pin)[0]
@@ -293,11 +299,16 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     if Cp is not None:
         B = B + 2.0 * (Cp.T @ sp.diags(wp) @ Cp)
     Bff = sp.csr_matrix(B)[free][:, free].tocsr()
-    try:
-        pre = SPDSolver(Bff)
-    except SolverError:  # a free part with no pinned neighbour: regularise more
-        Bff = Bff + sp.identity(len(free)) * 1e-6 * float(np.abs(Bff.diagonal()).mean())
-        pre = SPDSolver(Bff)
+
+    def factorise():
+        try:
+            return SPDSolver(Bff)
+        except SolverError:  # a free part with no pinned neighbour: regularise more
+            return SPDSolver(Bff + sp.identity(len(free)) * 1e-6 * float(np.abs(Bff.diagonal()).mean()))
+
+    hits = cache.hits if cache is not None else 0
+    pre = factorise() if cache is None else cache.get(array_key(Bff.indptr, Bff.indices, Bff.data), factorise)
+    cached = cache is not None and cache.hits > hits
     fac = time.perf_counter() - t
 
     X = X0.copy()
@@ -376,4 +387,4 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     else:
         msg = f"stopped after {max_iterations} iterations"
     return dict(X=X, G=G, converged=converged, cancelled=cancelled, iterations=it, energies=energies, times=times,
-                factor_seconds=fac, message=msg)
+                factor_seconds=fac, message=msg, factor_cached=cached)

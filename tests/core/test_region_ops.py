@@ -93,3 +93,16 @@ def test_flatten_after_planarizing_the_enclosing_line_has_no_conflict():
     flat = edit_region(Y, F, tri, inner, "flatten", lines=lines, max_iterations=400)
     assert flat.converged and flat.diagnostics["conflicts"] == []
     assert planarize_enclosing_lines(Y, F, tri, inner, res.lines, tol=1e-3)[1] == {}  # already planar: untouched
+
+
+def test_a_redo_with_another_factor_reuses_the_factorisation(bump):
+    from core.cache import FactorCache
+
+    V, F, tri, inner, ring_z, top = bump
+    cache = FactorCache()
+    first = edit_region(V, F, tri, inner, "scale", s=0.5, max_iterations=400, cache=cache)
+    again = edit_region(V, F, tri, inner, "scale", s=2.0, max_iterations=400, cache=cache)
+    cold = edit_region(V, F, tri, inner, "scale", s=2.0, max_iterations=400, cache=None)
+    assert not first.diagnostics["factor_cached"] and again.diagnostics["factor_cached"]
+    assert cache.hits == 1 and cache.misses == 1
+    assert np.array_equal(again.X, cold.X)  # the same operator, so the same iterates
