@@ -45,12 +45,13 @@ def enclosing_lines(F: np.ndarray, face_region: np.ndarray, region: int | list[i
 
 def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int],
                               lines: list, *, tol: float = 1e-6, iterations: int = 20):
-    """Zhou et al. §3.2: before flattening, project the lines that bound the region onto their
-    common best-fit plane and deform the mesh (ARAP) to follow; every other
-    line holds its place. ``lines``: records with ``edges`` (p, 2) and ``t`` (p,) on this mesh.
+    """Zhou et al. §3.2: before flattening, project the line points that bound the region (those
+    on an edge with a vertex of the region) onto their common best-fit plane and deform the mesh
+    (ARAP, constrained by those points only) to follow. ``lines``: records with ``edges`` (p, 2)
+    and ``t`` (p,) on this mesh.
 
-    Returns (X', {line index: new points (p, 3)}, the largest offset in h); X' is X and the dict
-    empty when the lines are already planar within ``tol`` h.
+    Returns (X', {line index: (point mask, new positions of those points)}, the largest offset in
+    h); X' is X and the dict empty when the boundary is already planar within ``tol`` h.
     """
     from .binding import edge_rows
     from .deform_job import deform_to_curves
@@ -58,28 +59,39 @@ def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndar
 
     X = np.asarray(X, float)
     h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
-    pts = []
+    in_region = np.zeros(len(X), dtype=bool)
+    in_region[F[np.isin(face_region, np.atleast_1d(region))].ravel()] = True
+    pts, on_border = [], []
     for ln in lines:
         ei, ew = edge_rows(ln.edges, ln.t)
         pts.append(ew[:, :1] * X[ei[:, 0]] + ew[:, 1:] * X[ei[:, 1]])  # where the line is on X
-    chosen = enclosing_lines(F, face_region, region, [ln.edges for ln in lines])
-    if not chosen:
-        raise CrestlineError("no feature line encloses the region")
-    P = np.concatenate([pts[i] for i in chosen])
+        on_border.append(in_region[ei].any(axis=1))
+    if not any(b.any() for b in on_border):
+        raise CrestlineError("no feature line borders the region")
+    P = np.concatenate([p[b] for p, b in zip(pts, on_border, strict=True)])
     if len(P) < 3:
-        raise CrestlineError("the enclosing lines have fewer than 3 points: no plane fits them")
+        raise CrestlineError("the region's border has fewer than 3 line points: no plane fits them")
     c, nrm = best_fit_plane(P)
     offset = float(np.abs((P - c) @ nrm).max() / h)
     if offset <= tol:
         return X, {}, offset
-    new = {i: pts[i] - np.outer((pts[i] - c) @ nrm, nrm) for i in chosen}
-    position = np.concatenate([new.get(i, pts[i]) for i in range(len(lines))])
-    rest = np.concatenate(pts)
-    res = deform_to_curves(X, F, position=position, rest=rest, edges=np.concatenate([ln.edges for ln in lines]),
-                           t=np.concatenate([ln.t for ln in lines]),
-                           curve_of_point=np.repeat(np.arange(len(lines)), [len(p) for p in pts]),
+    moved = {}
+    position = []
+    for i, (p, b) in enumerate(zip(pts, on_border, strict=True)):
+        q = p.copy()
+        q[b] -= np.outer((p[b] - c) @ nrm, nrm)
+        position.append(q)
+        if b.any():
+            moved[i] = (b, q[b])
+    # only the border points constrain the deformation: anchoring the lines' other points next
+    # to moved ones (where lines meet at a corner) shears single triangles into fold-overs
+    b = np.concatenate(on_border)
+    res = deform_to_curves(X, F, position=np.concatenate(position)[b], rest=np.concatenate(pts)[b],
+                           edges=np.concatenate([ln.edges for ln in lines])[b],
+                           t=np.concatenate([ln.t for ln in lines])[b],
+                           curve_of_point=np.repeat(np.arange(len(lines)), [len(p) for p in pts])[b],
                            method="arap", iterations=iterations)
-    return res.X, new, offset
+    return res.X, moved, offset
 
 
 def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int], op: str, *,

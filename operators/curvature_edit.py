@@ -201,9 +201,9 @@ class _RegionEdit:
             if self.op_name == "flatten" and self.planarize:
                 X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
                 if new:
-                    _move_curve_points(fo.data, [(flines[i].point_index, P) for i, P in new.items()])
-                    planarized = (f"; planarized {len(new)} enclosing line(s) (up to {offset:.2f} h off their plane) "
-                                  "and deformed the mesh to follow")
+                    _move_curve_points(fo.data, [(flines[i].point_index[m], P) for i, (m, P) in new.items()])
+                    planarized = (f"; planarized the border ({sum(int(m.sum()) for m, _ in new.values())} line points, "
+                                  f"up to {offset:.2f} h off their plane) and deformed the mesh to follow")
             line_vertices = [np.unique(ln.edges) for ln in flines]
             res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
                               max_iterations=self.iterations, progress=prog, lines=line_vertices)

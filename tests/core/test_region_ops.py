@@ -84,7 +84,7 @@ def test_flatten_after_planarizing_the_enclosing_line_has_no_conflict():
     X = V.copy()
     X[:, 2] += 0.05 * np.cos(2 * th) * np.exp(-(((r - 0.48) / 0.15) ** 2))  # a saddle-shaped rim
     Y, new, offset = planarize_enclosing_lines(X, F, tri, inner, res.lines)
-    assert list(new) == [0] and offset > 1  # the rim was ~2 h off its plane
+    assert list(new) == [0] and new[0][0].all() and offset > 1  # the whole rim, ~2 h off its plane
     ln = res.lines[0]
     P = (1 - ln.t)[:, None] * Y[ln.edges[:, 0]] + ln.t[:, None] * Y[ln.edges[:, 1]]
     c, n = best_fit_plane(P)

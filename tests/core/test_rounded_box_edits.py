@@ -83,3 +83,17 @@ def test_erase_an_edge_ridge_keeps_the_others(box):
     assert _ridge_cover(again, ridge.points, res.h) <= 0.1
     for other in (ln for ln in res.lines if ln is not ridge):
         assert _ridge_cover(again, other.points, res.h) >= 0.5  # the erase band reaches the ends of its neighbours
+
+
+def test_planarize_the_border_of_a_face_then_flatten(box):
+    """The face's border runs over four ridge lines that meet at the corners (and continue down
+    the sides): only its own points are planarised, without fold-overs."""
+    from core.region_ops import planarize_enclosing_lines
+
+    V, F, res, tri = box
+    top = tri[np.argmax(V[F].mean(1)[:, 2])]
+    Y, moved, offset = planarize_enclosing_lines(V, F, tri, top, res.lines)
+    assert 0 < offset < 2 and len(moved) >= 4
+    assert np.linalg.norm(Y - V, axis=1).max() < 2 * res.h
+    r = edit_region(Y, F, tri, top, "flatten", max_iterations=400)
+    assert r.converged and r.foldovers == 0
