@@ -68,6 +68,38 @@ def face_edges(F: np.ndarray) -> np.ndarray:
     return np.unique(np.sort(he, axis=1), axis=0)
 
 
+def chain_edges(edges: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Vertex order of a set of edges forming one simple path or loop: (vertices, closed).
+
+    Raises CrestlineError when the edges branch, are empty or form several pieces."""
+    from .errors import CrestlineError
+
+    E = np.asarray(edges, np.int64).reshape(-1, 2)
+    if len(E) == 0:
+        raise CrestlineError("no edge is selected: select an edge path")
+    verts, inv = np.unique(E, return_inverse=True)
+    inv = inv.reshape(-1, 2)
+    deg = np.bincount(inv.ravel(), minlength=len(verts))
+    if deg.max() > 2:
+        raise CrestlineError("the selected edges branch: select a single edge path")
+    nbr = [[] for _ in verts]
+    for a, b in inv:  # one pass over the selected path (a handful of edges), not a mesh loop
+        nbr[a].append(b)
+        nbr[b].append(a)
+    ends = np.flatnonzero(deg == 1)
+    closed = len(ends) == 0
+    order, prev = [int(ends[0]) if len(ends) else 0], -1
+    while True:
+        nxt = [v for v in nbr[order[-1]] if v != prev]
+        if not nxt or (closed and nxt[0] == order[0]):
+            break
+        prev = order[-1]
+        order.append(nxt[0])
+    if len(order) != len(verts):
+        raise CrestlineError("the selected edges form several pieces: select a single edge path")
+    return verts[order], closed
+
+
 def grow_rings(F: np.ndarray, mask: np.ndarray, rings: int = 1) -> np.ndarray:
     """(n,) bool: ``mask`` grown by ``rings`` one-rings (vertices sharing a triangle)."""
     out = np.asarray(mask, bool).copy()

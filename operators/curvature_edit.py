@@ -17,6 +17,7 @@ import numpy as np
 
 from ..core import CrestlineError
 from ..core.feature_ops import add_feature, edit_feature
+from ..core.mesh import chain_edges
 from ..core.region_ops import edit_region, planarize_enclosing_lines
 from ..core.restore import restore_curvature
 from ..core.segmentation import segment_by_lines
@@ -218,9 +219,10 @@ class _RegionEdit:
             prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         # the labels used, so the panel and Select Feature Region agree with this edit
-        attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
-        if attr.domain == "FACE" and attr.data_type == "INT":
-            attr.data.foreach_set("value", poly_region.astype(np.int32))
+        with mesh_io.outside_edit_mode(mesh_obj):
+            attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
+            if attr.domain == "FACE" and attr.data_type == "INT":
+                attr.data.foreach_set("value", poly_region.astype(np.int32))
         _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")
         conflicts = res.diagnostics.get("conflicts") or []
         if conflicts:
@@ -323,8 +325,9 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
 
 
 class MESH_OT_crestline_add_feature(bpy.types.Operator):
-    """Make a ridge or valley along a drawn curve: the selected curves of the feature object, or
-    another selected Curves object (drawn on the surface); the line joins the feature object"""
+    """Make a ridge or valley along a drawn curve: a selected edge path (mesh Edit Mode), another
+    selected Curves object (drawn on the surface) or selected curves of the feature object; the
+    line joins the feature object"""
 
     bl_idname = "mesh.crestline_add_feature"
     bl_label = "Add Feature Line"
@@ -342,7 +345,17 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
         return context.active_object is not None
 
     def _drawn(self, context, mesh_obj, fo):
-        """(points in mesh space (q, 3), curve index in the feature object or None)."""
+        """(points in mesh space (q, 3), curve index in the feature object or None): a selected
+        edge path of the mesh in Edit Mode, another selected Curves object, or a feature curve."""
+        if self.curve_index < 0 and mesh_obj.mode == "EDIT":
+            me = mesh_obj.data
+            sel = np.zeros(len(me.edges), bool)
+            me.edges.foreach_get("select", sel)
+            if sel.any():
+                E = np.empty(len(me.edges) * 2, np.int32)
+                me.edges.foreach_get("vertices", E)
+                order, _ = chain_edges(E.reshape(-1, 2)[sel])
+                return _current_shape(mesh_obj)[order], None
         others = [o for o in context.selected_objects if o.type == "CURVES" and o != fo]
         if self.curve_index < 0 and others:
             src = others[0]

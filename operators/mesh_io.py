@@ -5,6 +5,7 @@ from __future__ import annotations
 import bpy
 
 import zlib
+from contextlib import contextmanager
 
 import numpy as np
 
@@ -19,6 +20,20 @@ TOPOLOGY_CHANGING = {
 
 class MeshInputError(Exception):
     """The selected object cannot be used as a mesh."""
+
+
+@contextmanager
+def outside_edit_mode(obj: bpy.types.Object):
+    """Writes to mesh data (shape keys, attributes) only stick outside Edit Mode (leaving it
+    writes the edit mesh back over them): leave it for the write, re-enter afterwards."""
+    was_edit = obj.mode == "EDIT"
+    if was_edit:
+        bpy.ops.object.mode_set(mode="OBJECT")
+    try:
+        yield
+    finally:
+        if was_edit:
+            bpy.ops.object.mode_set(mode="EDIT")
 
 
 def require_mesh(obj: bpy.types.Object | None) -> bpy.types.Object:

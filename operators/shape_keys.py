@@ -6,20 +6,23 @@ import bpy
 
 import numpy as np
 
+from .mesh_io import outside_edit_mode
+
 
 def write_shape_key(obj: bpy.types.Object, name: str, X: np.ndarray) -> bpy.types.ShapeKey:
     """Create (or update) shape key ``name`` with positions X (n, 3); a Basis is added first when
     the mesh has no shape keys. Other keys are left as they are. The key's value is set to 1."""
     me = obj.data
-    if me.shape_keys is None:
-        obj.shape_key_add(name="Basis", from_mix=False)
-    kb = me.shape_keys.key_blocks.get(name)
-    if kb is None:
-        kb = obj.shape_key_add(name=name, from_mix=False)
-    kb.data.foreach_set("co", np.ascontiguousarray(X, dtype=np.float32).ravel())
-    kb.value = 1.0
-    me.update()
-    return kb
+    with outside_edit_mode(obj):
+        if me.shape_keys is None:
+            obj.shape_key_add(name="Basis", from_mix=False)
+        kb = me.shape_keys.key_blocks.get(name)
+        if kb is None:
+            kb = obj.shape_key_add(name=name, from_mix=False)
+        kb.data.foreach_set("co", np.ascontiguousarray(X, dtype=np.float32).ravel())
+        kb.value = 1.0
+        me.update()
+    return me.shape_keys.key_blocks[name]
 
 
 def read_shape_key(obj: bpy.types.Object, name: str) -> np.ndarray | None:

@@ -110,6 +110,54 @@ def test_flatten_planarizes_a_saddle_shaped_rim_first(bump):
     assert abs((Y[top] - c) @ n) < 0.01  # the inside is flat in that plane
 
 
+def test_region_edit_from_edit_mode_keeps_its_result(bump):
+    """The natural workflow: select faces in Edit Mode, run the edit, leave Edit Mode."""
+    ob, fo, V, F = bump
+    bpy.context.view_layer.objects.active = ob
+    centre = np.linalg.norm(V[F].mean(1)[:, :2], axis=1) < 0.05
+    ob.data.polygons.foreach_set("select", centre)
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert bpy.ops.mesh.crestline_region_invert() == {"FINISHED"}
+    assert ob.mode == "EDIT"
+    bpy.ops.object.mode_set(mode="OBJECT")
+    top = int(np.argmax(V[:, 2]))
+    assert key(ob)[top, 2] < 0.0  # the dent survived leaving Edit Mode
+    assert "crest_region" in ob.data.attributes
+
+
+def test_add_feature_along_a_selected_edge_path(bump):
+    import scipy.sparse as sp
+    from scipy.sparse.csgraph import dijkstra
+
+    ob, fo, V, F = bump
+    E = np.unique(np.sort(np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]]), axis=1), axis=0)
+    w = np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1)
+    G = sp.coo_matrix((w, (E[:, 0], E[:, 1])), shape=(len(V), len(V))).tocsr()
+    a = int(np.argmin(np.linalg.norm(V[:, :2] - [-0.5, -0.7], axis=1)))
+    b = int(np.argmin(np.linalg.norm(V[:, :2] - [0.5, -0.7], axis=1)))
+    _, pred = dijkstra(G, directed=False, indices=a, return_predecessors=True)
+    path = [b]
+    while path[-1] != a:
+        path.append(int(pred[path[-1]]))
+    import bmesh
+
+    bpy.context.view_layer.objects.active = ob
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.mesh.select_mode(type="EDGE")
+    bm = bmesh.from_edit_mesh(ob.data)  # selecting edges outside Edit Mode crashes bpy 5.0.1
+    bm.verts.ensure_lookup_table()
+    for el in (*bm.verts, *bm.edges, *bm.faces):
+        el.select = False
+    for u, v in zip(path[:-1], path[1:], strict=True):
+        bm.edges.get((bm.verts[u], bm.verts[v])).select = True
+    bmesh.update_edit_mesh(ob.data)
+    n0 = len(fo.data.curves)
+    assert bpy.ops.mesh.crestline_add_feature(kind="ridge") == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert len(fo.data.curves) == n0 + 1
+    assert np.abs(key(ob) - V).max() > 1e-3  # the surface changed along the path
+
+
 def test_restore_needs_a_deformation_first(bump):
     ob, fo, V, F = bump
     with pytest.raises(RuntimeError, match="deform the mesh first"):
