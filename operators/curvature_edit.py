@@ -23,7 +23,7 @@ from ..core.restore import restore_curvature
 from ..core.segmentation import segment_by_lines
 from . import curves_io, mesh_io, shape_keys
 from .deform import SHAPE_KEY, resolve_objects
-from .regions_lines import REGION_ATTR, feature_lines
+from .regions_lines import feature_lines, write_regions
 from .smooth import selected_curves
 
 KIND_NAMES = ("ridge", "valley", "ridge", "valley")  # hyperbolic max/min lines edit kmax/kmin too
@@ -219,10 +219,7 @@ class _RegionEdit:
             prog.end()
         shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         # the labels used, so the panel and Select Feature Region agree with this edit
-        with mesh_io.outside_edit_mode(mesh_obj):
-            attr = me.attributes.get(REGION_ATTR) or me.attributes.new(REGION_ATTR, "INT", "FACE")
-            if attr.domain == "FACE" and attr.data_type == "INT":
-                attr.data.foreach_set("value", poly_region.astype(np.int32))
+        write_regions(mesh_obj, fo, poly_region)
         _report(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")
         conflicts = res.diagnostics.get("conflicts") or []
         if conflicts:

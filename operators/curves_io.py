@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import bpy
 
+import zlib
+
 import numpy as np
 
 
@@ -44,6 +46,15 @@ def curve_cyclic(cv: bpy.types.Curves) -> np.ndarray:
     if "cyclic" in cv.attributes:
         cv.attributes["cyclic"].data.foreach_get("value", cyc)
     return cyc
+
+
+def binding_signature(cv: bpy.types.Curves) -> str:
+    """A stable hash (crc32, hex) of which mesh edges the curves cross: segmentation depends on
+    this only, so a stored segmentation is current while it is unchanged."""
+    pts = read_feature_points(cv)
+    crc = zlib.crc32(curve_offsets(cv).tobytes())
+    crc = zlib.crc32(pts["edges"].astype(np.int64).tobytes(), crc)
+    return f"{crc:08x}"
 
 
 def positions_signature(cv: bpy.types.Curves) -> int:

@@ -14,9 +14,32 @@ import numpy as np
 from ..core import CrestlineError, line_adjust
 from ..core.segmentation import segment_by_lines
 from . import curves_io, deform, mesh_io
+from .feature_object import find_feature_object
 from .smooth import selected_curves
 
 REGION_ATTR = "crest_region"
+REGION_KEY = "crest_region_lines"  # mesh property: the lines' binding signature the regions came from
+
+
+def write_regions(mesh_obj, fo, poly_region: np.ndarray) -> None:
+    """Store the face regions (INT face attribute) with the signature of the lines they come from."""
+    me = mesh_obj.data
+    with mesh_io.outside_edit_mode(mesh_obj):
+        a = me.attributes.get(REGION_ATTR)
+        if a is not None and (a.domain != "FACE" or a.data_type != "INT"):
+            me.attributes.remove(a)
+            a = None
+        if a is None:
+            a = me.attributes.new(REGION_ATTR, "INT", "FACE")
+        a.data.foreach_set("value", poly_region.astype(np.int32))
+        me[REGION_KEY] = curves_io.binding_signature(fo.data)
+        me.update()
+
+
+def regions_current(mesh_obj, fo) -> bool:
+    """The stored regions were computed from the feature object's current lines."""
+    me = mesh_obj.data
+    return REGION_ATTR in me.attributes and me.get(REGION_KEY) == curves_io.binding_signature(fo.data)
 
 
 def feature_lines(cv) -> list[SimpleNamespace]:
@@ -56,21 +79,13 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
             was_edit = mesh_obj.mode == "EDIT"
             if was_edit:
                 bpy.ops.object.mode_set(mode="OBJECT")
-            me = mesh_obj.data
             V, _, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
             _, poly_region = segment_by_lines(V, polys, feature_lines(fo.data), gap=self.gap,
                                               min_faces=self.min_faces)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
-        a = me.attributes.get(REGION_ATTR)
-        if a is not None and (a.domain != "FACE" or a.data_type != "INT"):
-            me.attributes.remove(a)
-            a = None
-        if a is None:
-            a = me.attributes.new(REGION_ATTR, "INT", "FACE")
-        a.data.foreach_set("value", poly_region.astype(np.int32))
-        me.update()
+        write_regions(mesh_obj, fo, poly_region)
         if was_edit:
             bpy.ops.object.mode_set(mode="EDIT")
         n = int(poly_region.max()) + 1 if len(poly_region) else 0
@@ -98,6 +113,17 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         if was_edit:
             bpy.ops.object.mode_set(mode="OBJECT")
         me = ob.data
+        fo = find_feature_object(ob)
+        if fo is not None and not regions_current(ob, fo):  # no regions yet, or the lines changed
+            try:
+                V, _, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
+                write_regions(ob, fo, segment_by_lines(V, polys, feature_lines(fo.data))[1])
+            except (mesh_io.MeshInputError, CrestlineError) as ex:
+                if was_edit:
+                    bpy.ops.object.mode_set(mode="EDIT")
+                self.report({"ERROR"}, str(ex))
+                return {"CANCELLED"}
+            self.report({"INFO"}, "Regions recomputed from the current feature lines")
         a = me.attributes.get(REGION_ATTR)
         if a is None:
             if was_edit:

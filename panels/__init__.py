@@ -51,6 +51,12 @@ def draw_regions(layout, obj, limit: int = 8) -> None:
     sizes = np.bincount(reg[reg >= 0]) if len(reg) else np.zeros(0, int)
     box = layout.box()
     box.label(text=f"{len(sizes)} regions", icon="FACE_MAPS")
+    from ..operators.feature_object import find_feature_object
+    from ..operators.regions_lines import regions_current
+
+    fo = find_feature_object(obj)
+    if fo is not None and not regions_current(obj, fo):
+        box.label(text="The lines changed: segment again", icon="ERROR")
     for r in np.argsort(-sizes)[:limit]:
         row = box.row(align=True)
         row.label(text=f"Region {r}: {sizes[r]} faces")

@@ -51,10 +51,37 @@ def test_segment_and_select_region(bumps):
     assert np.array_equal(got, r == r[inside_right][0])
 
 
-def test_select_region_needs_segmentation(bumps):
+def test_regions_follow_the_lines(bumps):
+    """Regions are recomputed when the lines change: without a segmentation, and after a line
+    is deleted, Select Feature Region segments again (the panel says the regions are stale)."""
     ob, fo, V, F = bumps
-    with pytest.raises(RuntimeError, match="Segment by Feature Lines first"):
-        bpy.ops.mesh.crestline_select_region(region=0)
+    assert "crest_region" not in ob.data.attributes
+    assert bpy.ops.mesh.crestline_select_region(region=0) == {"FINISHED"}
+    cen = V[F].mean(1)
+    left = np.linalg.norm(cen[:, :2] - [-0.7, 0], axis=1) < 0.2
+    outside = np.linalg.norm(cen[:, :2], axis=1) > 1.4
+    assert regions(ob)[left][0] != regions(ob)[outside][0]
+    cv = fo.data
+    kinds = curve_attr(cv, "crest_kind", dtype=np.int8)
+    offs = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    P = curve_attr(cv, "position", 3)
+    ring = next(c for c in range(len(kinds)) if kinds[c] == 1 and P[offs[c]:offs[c + 1], 0].mean() < 0)
+    for o in bpy.context.selected_objects:
+        o.select_set(False)
+    bpy.context.view_layer.objects.active = fo
+    fo.select_set(True)
+    bpy.ops.object.mode_set(mode="EDIT")
+    bpy.ops.curves.select_all(action="DESELECT")
+    sel = np.zeros(len(cv.points), bool)
+    sel[offs[ring]:offs[ring + 1]] = True  # delete the left bump's valley ring
+    cv.attributes[".selection"].data.foreach_set("value", sel)
+    assert bpy.ops.curves.delete() == {"FINISHED"}
+    bpy.ops.object.mode_set(mode="OBJECT")
+    bpy.context.view_layer.objects.active = ob
+    assert bpy.ops.mesh.crestline_select_region(region=0) == {"FINISHED"}
+    r = regions(ob)
+    assert r[left][0] == r[outside][0]  # the left bump's inside joined the outside
 
 
 @pytest.mark.parametrize("op", ["straighten", "planarize", "circularize", "smooth_line"])
