@@ -165,6 +165,19 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         return {"FINISHED"}
 
 
+def _restore(mesh_obj, fo):
+    """core.restore_curvature on the "Crestline" key against the base mesh, lines held."""
+    from ..core.restore import restore_curvature
+    from . import shape_keys
+
+    V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
+    X = shape_keys.read_shape_key(mesh_obj, deform.SHAPE_KEY)
+    pts = curves_io.read_feature_points(fo.data)
+    res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"])
+    shape_keys.write_shape_key(mesh_obj, deform.SHAPE_KEY, res.X)
+    return res
+
+
 def _adjust_operator(name: str, label: str, fn, doc: str):
     class _Op(bpy.types.Operator):
         __doc__ = doc
@@ -176,6 +189,10 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
                                  description="Curve to adjust; -1: the selected curves")
         deform_after: BoolProperty(name="Deform", default=True,
                                    description="Deform the mesh to follow (settings of the Deform panel)")
+        restore_after: BoolProperty(
+            name="Restore Curvature", default=False,
+            description="After the deformation, restore the original curvature around the lines (Zhou et al. Fig. 1: "
+                        "no new spurious features)")
 
         @classmethod
         def poll(cls, context):
@@ -212,6 +229,14 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
                     self.report({"ERROR"}, f"{msg}; the deformation failed: {ex}")
                     return {"CANCELLED"}
                 msg += f", mesh deformed (max handle error {res.handle_error:.1e})"
+                if self.restore_after:
+                    try:
+                        r = _restore(cv.surface, ob)
+                    except (CrestlineError, mesh_io.MeshInputError) as ex:
+                        self.report({"ERROR"}, f"{msg}; Restore Curvature failed: {ex}")
+                        return {"CANCELLED"}
+                    state = "converged" if r.converged else r.message
+                    msg += f", curvature restored ({state}, {r.iterations} iterations)"
             self.report({"INFO"}, msg)
             return {"FINISHED"}
 

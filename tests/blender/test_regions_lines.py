@@ -109,3 +109,41 @@ def test_line_adjustments_move_the_curve_and_deform(bumps, op):
         n = np.linalg.svd(P - P.mean(0))[2][-1]
         assert np.abs((P - P.mean(0)) @ n).max() < 1e-5
     assert "Crestline" in ob.data.shape_keys.key_blocks
+
+
+def test_circularize_then_restore_curvature(bumps):
+    """Zhou et al. Fig. 1: a line made circular, the mesh deformed to follow, and the original
+    curvature restored around it: the curvature change the deformation made away from the lines
+    shrinks."""
+    from scipy.spatial import cKDTree
+
+    from core.curvature_opt import target_curvatures
+
+    ob, fo, V, F = bumps
+    cv = fo.data
+    kinds = curve_attr(cv, "crest_kind", dtype=np.int8)
+    offs = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    P = curve_attr(cv, "position", 3)
+    c = next(i for i in range(len(kinds)) if kinds[i] == 1 and P[offs[i]:offs[i + 1], 0].mean() > 0)
+    sl = slice(offs[c], offs[c + 1])
+    P[sl, 0] = 0.7 + 1.3 * (P[sl, 0] - 0.7)  # the ring becomes an ellipse ...
+    cv.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
+    bpy.context.view_layer.objects.active = fo
+    assert bpy.ops.curves.crestline_circularize(curve_index=c) == {"FINISHED"}  # ... then a circle
+    k1, k2 = target_curvatures(V, F)
+    h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
+    away = cKDTree(curve_attr(cv, "position", 3)).query(V)[0] > 3 * h
+
+    def dev(X):
+        j1, j2 = target_curvatures(X, F)
+        return np.mean(np.abs(j1 - k1)[away] + np.abs(j2 - k2)[away])
+
+    kb = ob.data.shape_keys.key_blocks["Crestline"]
+    X1 = np.empty(len(V) * 3, np.float32)
+    kb.data.foreach_get("co", X1)
+    assert bpy.ops.curves.crestline_circularize(curve_index=c, restore_after=True) == {"FINISHED"}
+    X2 = np.empty(len(V) * 3, np.float32)
+    kb.data.foreach_get("co", X2)
+    d1, d2 = dev(X1.reshape(-1, 3).astype(float)), dev(X2.reshape(-1, 3).astype(float))
+    assert d2 < 0.5 * d1, (d1, d2)
