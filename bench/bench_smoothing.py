@@ -21,6 +21,7 @@ import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
 from core import extract_feature_lines, shapes  # noqa: E402
+from core.binding import stack_lines  # noqa: E402
 from core.cache import FactorCache  # noqa: E402
 from core.smoothing import smooth_keeping_lines  # noqa: E402
 from core.solvers import available_backends  # noqa: E402
@@ -36,8 +37,7 @@ def main() -> int:
     for n in map(int, a.sizes.split(",")):
         V, F = shapes.capped_cylinder(n)
         res = extract_feature_lines(V, F)
-        idx = np.concatenate([ln.edges for ln in res.lines])
-        t = np.concatenate([ln.t for ln in res.lines])
+        _, idx, t, _ = stack_lines(res.lines)
         w = np.stack([1 - t, t], 1)
         runs = [("direct", be) for be in available_backends()] + [("cg", "-")]
         for solver, be in runs:

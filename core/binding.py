@@ -11,7 +11,17 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-__all__ = ["edge_rows", "closest_points_on_triangles", "bind_to_surface", "rows_matrix"]
+__all__ = ["stack_lines", "edge_rows", "closest_points_on_triangles", "bind_to_surface", "rows_matrix"]
+
+
+def stack_lines(lines) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The points of many lines (records with ``points``, ``edges``, ``t``) as one set:
+    (points (p, 3), edges (p, 2), t (p,), line index of every point (p,))."""
+    lines = list(lines)
+    if not lines:
+        return np.zeros((0, 3)), np.zeros((0, 2), np.int64), np.zeros(0), np.zeros(0, np.int64)
+    return (np.concatenate([ln.points for ln in lines]), np.concatenate([ln.edges for ln in lines]),
+            np.concatenate([ln.t for ln in lines]), np.repeat(np.arange(len(lines)), [len(ln.t) for ln in lines]))
 
 
 def edge_rows(edges: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

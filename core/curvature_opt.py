@@ -42,7 +42,7 @@ from .curvature_tensor import (
 )
 from .errors import OptionError, SolverError
 from .laplacian import cotangent_laplacian
-from .mesh import face_normals_areas, grow_rings
+from .mesh import face_normals_areas, grow_rings, submesh
 from .solvers import SPDSolver, array_key
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
@@ -78,11 +78,8 @@ def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = N
         k1, k2, _ = tensor_curvatures(X, CurvatureTopology.build(F, len(X)))
         return k1, k2
     where = np.asarray(where, bool)
-    Fw = F[where[F].any(axis=1)]
-    sub = _used_vertices(Fw, len(X))
-    loc = np.zeros(len(X), np.int64)
-    loc[sub] = np.arange(len(sub))
-    j1, j2, _ = tensor_curvatures(X[sub], CurvatureTopology.build(loc[Fw], len(sub)))
+    sub, Fs = submesh(F, where[F].any(axis=1), len(X))
+    j1, j2, _ = tensor_curvatures(X[sub], CurvatureTopology.build(Fs, len(sub)))
     k1, k2 = np.zeros(len(X)), np.zeros(len(X))
     k1[sub], k2[sub] = j1, j2
     return np.where(where, k1, 0.0), np.where(where, k2, 0.0)
@@ -91,13 +88,6 @@ def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = N
 # The vector algebra below avoids BLAS on purpose: one BLAS call wakes OpenBLAS's worker threads,
 # which then spin between calls; measured on this 2-core machine, a solve ran 1.9x slower in
 # wall time (and used 3.6x the CPU time) than with plain ufuncs.
-
-
-def _used_vertices(F: np.ndarray, n: int) -> np.ndarray:
-    """Sorted vertex indices that F uses (np.unique without the sort)."""
-    used = np.zeros(n, dtype=bool)
-    used[F.ravel()] = True
-    return np.flatnonzero(used)
 
 
 def _vdot(x: np.ndarray, y: np.ndarray) -> float:
@@ -178,17 +168,16 @@ def optimize_curvature(
     pin[soft_idx] = False
     if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
-    mf, d01, _ = face_cross(np.ascontiguousarray(ref.T), CurvatureTopology.faces_only(F))
+    mf, d01, _ = face_cross(np.ascontiguousarray(ref.T), tuple(np.ascontiguousarray(F[:, k]) for k in range(3)))
     h2 = float(np.mean(d01[0] ** 2 + d01[1] ** 2 + d01[2] ** 2))  # mean squared length of edges (x0, x1)
     area = 0.5 * float(np.sqrt(mf[0] ** 2 + mf[1] ** 2 + mf[2] ** 2).sum())
 
     # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
     near = grow_rings(F, ~pin, 1)
     keep_f = near[F].any(axis=1)
-    sub = _used_vertices(F[keep_f], n)
+    sub, Fs = submesh(F, keep_f, n)
     loc = np.full(n, -1, np.int64)
     loc[sub] = np.arange(len(sub))
-    Fs = loc[F[keep_f]]
     Cs = Ps = None
     if points is not None and points[0].shape[0]:
         C = sp.csr_matrix(points[0])
@@ -230,7 +219,7 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     free = np.nonzero(~pin)[0]
     topo = CurvatureTopology.build(F, n)
     Lr = cotangent_laplacian(ref, F) if k_conf > 0 else None
-    mref = face_cross(np.ascontiguousarray(ref.T), topo)[0]
+    mref = face_cross(np.ascontiguousarray(ref.T), topo.corners)[0]
     Aref = 0.5 * np.sqrt(mref[0] ** 2 + mref[1] ** 2 + mref[2] ** 2)
     Mv = np.bincount(F.ravel(), np.repeat(Aref / 3.0, 3), minlength=n)
     soft_w = None
@@ -242,14 +231,14 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     tan_w = N0 = None
     if k_tangent > 0:
         tan_w = k_tangent * Mv / (area * h2)
-        m0 = face_cross(np.ascontiguousarray(X0.T), topo)[0]
+        m0 = face_cross(np.ascontiguousarray(X0.T), topo.corners)[0]
         N0 = np.stack([np.bincount(F.ravel(), np.repeat(m0[c], 3), n) for c in range(3)], 1)
         N0 /= np.maximum(np.linalg.norm(N0, axis=1, keepdims=True), 1e-300)
 
     def energy(X, m_prev):
         """(E, G, face cross products), or None when a triangle flips against m_prev."""
         Xt = np.ascontiguousarray(X.T)
-        fc = face_cross(Xt, topo)
+        fc = face_cross(Xt, topo.corners)
         m = fc[0]
         if m_prev is not None and np.any(m[0] * m_prev[0] + m[1] * m_prev[1] + m[2] * m_prev[2] <= 0):
             return None

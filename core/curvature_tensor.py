@@ -67,13 +67,6 @@ class CurvatureTopology:
         t = np.where(fwd, q, p)
         return cls(F=F, e0=he_from[h], e1=he_to[h], o2=he_opp[h], o3=he_opp[t], f1=he_face[h], f2=he_face[t], n=n)
 
-    @classmethod
-    def faces_only(cls, F: np.ndarray) -> CurvatureTopology:
-        """A topology that only knows its faces (enough for face_cross)."""
-        z = np.zeros(0, np.int64)
-        F = np.asarray(F, np.int64)
-        return cls(F=F, e0=z, e1=z, o2=z, o3=z, f1=z, f2=z, n=int(F.max(initial=-1)) + 1)
-
     @property
     def corners(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """The three corner-index columns of F, contiguous."""
@@ -140,9 +133,11 @@ def _sym_matvec(S: np.ndarray, v: np.ndarray) -> np.ndarray:
     return out
 
 
-def face_cross(Xt: np.ndarray, topo: CurvatureTopology) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(m_f, a, b), each (3, m): m_f = a x b with a = x1 - x0, b = x2 - x0; Xt is X.T (3, n)."""
-    c0, c1, c2 = topo.corners
+def face_cross(Xt: np.ndarray, corners: tuple[np.ndarray, np.ndarray, np.ndarray]
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(m_f, a, b), each (3, m): m_f = a x b with a = x1 - x0, b = x2 - x0; Xt is X.T (3, n) and
+    ``corners`` the three corner-index columns of the faces (CurvatureTopology.corners)."""
+    c0, c1, c2 = corners
     x0 = _take(Xt, c0)
     a = _take(Xt, c1) - x0
     b = _take(Xt, c2) - x0
@@ -163,7 +158,7 @@ def scatter_face_cross_grad(Gt: np.ndarray, topo: CurvatureTopology, a: np.ndarr
 def _parts(Xt: np.ndarray, topo: CurvatureTopology, fc=None) -> dict:
     """Everything the curvatures and their gradient are built from (see the module docstring)."""
     n = topo.n
-    m, a, b = face_cross(Xt, topo) if fc is None else fc
+    m, a, b = face_cross(Xt, topo.corners) if fc is None else fc
     mu, mlen = _unit(m)
     c0, c1, c2 = topo.corners
     third = mlen / 6.0  # face area / 3

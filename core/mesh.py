@@ -100,6 +100,28 @@ def chain_edges(edges: np.ndarray) -> tuple[np.ndarray, bool]:
     return verts[order], closed
 
 
+def vertices_of(F: np.ndarray, faces: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool: the vertices of the faces selected by ``faces`` (bool mask or indices)."""
+    out = np.zeros(n, dtype=bool)
+    out[np.asarray(F)[faces].ravel()] = True
+    return out
+
+
+def interior_vertices(F: np.ndarray, faces: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool: vertices all of whose faces are selected by the bool mask ``faces``."""
+    faces = np.asarray(faces, bool)
+    return vertices_of(F, faces, n) & ~vertices_of(F, ~faces, n)
+
+
+def submesh(F: np.ndarray, faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex indices used by the selected faces, those faces re-indexed to them)."""
+    Fk = np.asarray(F)[faces]
+    sub = np.flatnonzero(vertices_of(Fk, slice(None), n))
+    loc = np.zeros(n, np.int64)
+    loc[sub] = np.arange(len(sub))
+    return sub, loc[Fk]
+
+
 def grow_rings(F: np.ndarray, mask: np.ndarray, rings: int = 1) -> np.ndarray:
     """(n,) bool: ``mask`` grown by ``rings`` one-rings (vertices sharing a triangle)."""
     out = np.asarray(mask, bool).copy()

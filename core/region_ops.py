@@ -12,9 +12,9 @@ import numpy as np
 
 from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
 from .errors import CrestlineError, OptionError
-from .mesh import grow_rings
+from .mesh import grow_rings, interior_vertices, vertices_of
 
-__all__ = ["REGION_OPS", "region_targets", "edit_region", "enclosing_lines", "planarize_enclosing_lines"]
+__all__ = ["REGION_OPS", "region_targets", "edit_region", "planarize_enclosing_lines"]
 
 REGION_OPS = ("flatten", "scale", "invert")
 
@@ -33,16 +33,6 @@ def region_targets(k1: np.ndarray, k2: np.ndarray, op: str, s: float = 1.0) -> t
     raise OptionError(f"op must be one of {', '.join(REGION_OPS)}, not {op!r}")
 
 
-def enclosing_lines(F: np.ndarray, face_region: np.ndarray, region: int | list[int], line_edges: list[np.ndarray],
-                    *, share: float = 0.5) -> list[int]:
-    """Indices of the lines that bound the region: at least ``share`` of a line's points lie on
-    an edge with a vertex of the region (a line that only touches it at a corner does not)."""
-    in_region = np.zeros(int(F.max()) + 1, dtype=bool)
-    in_region[F[np.isin(face_region, np.atleast_1d(region))].ravel()] = True
-    return [i for i, e in enumerate(line_edges)
-            if len(e) and float(np.mean(in_region[np.asarray(e, np.int64)].any(axis=1))) >= share]
-
-
 def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: int | list[int],
                               lines: list, *, tol: float = 1e-6, iterations: int = 20):
     """Zhou et al. §3.2: before flattening, project the line points that bound the region (those
@@ -53,14 +43,13 @@ def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndar
     Returns (X', {line index: (point mask, new positions of those points)}, the largest offset in
     h); X' is X and the dict empty when the boundary is already planar within ``tol`` h.
     """
-    from .binding import edge_rows
+    from .binding import edge_rows, stack_lines
     from .deform_job import deform_to_curves
     from .line_adjust import best_fit_plane
 
     X = np.asarray(X, float)
     h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
-    in_region = np.zeros(len(X), dtype=bool)
-    in_region[F[np.isin(face_region, np.atleast_1d(region))].ravel()] = True
+    in_region = vertices_of(F, np.isin(face_region, np.atleast_1d(region)), len(X))
     pts, on_border = [], []
     for ln in lines:
         ei, ew = edge_rows(ln.edges, ln.t)
@@ -86,11 +75,9 @@ def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndar
     # only the border points constrain the deformation: anchoring the lines' other points next
     # to moved ones (where lines meet at a corner) shears single triangles into fold-overs
     b = np.concatenate(on_border)
-    res = deform_to_curves(X, F, position=np.concatenate(position)[b], rest=np.concatenate(pts)[b],
-                           edges=np.concatenate([ln.edges for ln in lines])[b],
-                           t=np.concatenate([ln.t for ln in lines])[b],
-                           curve_of_point=np.repeat(np.arange(len(lines)), [len(p) for p in pts])[b],
-                           method="arap", iterations=iterations)
+    _, edges, t, cur = stack_lines(lines)
+    res = deform_to_curves(X, F, position=np.concatenate(position)[b], rest=np.concatenate(pts)[b], edges=edges[b],
+                           t=t[b], curve_of_point=cur[b], method="arap", iterations=iterations)
     return res.X, moved, offset
 
 
@@ -120,11 +107,8 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     if not inside.any():
         raise CrestlineError(f"region {regions.tolist()} has no faces")
     n = len(X)
-    touches_out = np.zeros(n, dtype=bool)
-    touches_out[F[~inside].ravel()] = True
-    in_region = np.zeros(n, dtype=bool)
-    in_region[F[inside].ravel()] = True
-    free = in_region & ~touches_out
+    in_region = vertices_of(F, inside, n)
+    free = interior_vertices(F, inside, n)
     if not free.any():
         raise CrestlineError("the region has no interior vertex to move")
     k1, k2 = target_curvatures(X, F, where=in_region)

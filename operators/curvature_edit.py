@@ -17,7 +17,7 @@ import numpy as np
 
 from ..core import CrestlineError
 from ..core.feature_ops import add_feature, edit_feature
-from ..core.mesh import chain_edges
+from ..core.mesh import chain_edges, interior_vertices
 from ..core.region_ops import edit_region, planarize_enclosing_lines
 from ..core.restore import restore_curvature
 from ..core.segmentation import segment_by_lines
@@ -151,17 +151,6 @@ class MESH_OT_crestline_erase(_LineEdit, bpy.types.Operator):
     op_name = "erase"
 
 
-def _move_curve_points(cv, moves) -> None:
-    """Set the positions of feature-curve points: moves = [(point indices, (p, 3) positions)]."""
-    P = np.empty(len(cv.points) * 3, np.float32)
-    cv.attributes["position"].data.foreach_get("vector", P)
-    P = P.reshape(-1, 3)
-    for idx, pos in moves:
-        P[idx] = pos
-    cv.attributes["position"].data.foreach_set("vector", P.ravel())
-    cv.update_tag()
-
-
 class _RegionEdit:
     bl_options = {"REGISTER", "UNDO"}
     op_name = ""
@@ -202,7 +191,10 @@ class _RegionEdit:
             if self.op_name == "flatten" and self.planarize:
                 X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
                 if new:
-                    _move_curve_points(fo.data, [(flines[i].point_index[m], P) for i, (m, P) in new.items()])
+                    P = curves_io.point_vectors(fo.data)
+                    for i, (m, Q) in new.items():
+                        P[flines[i].point_index[m]] = Q
+                    curves_io.set_point_vectors(fo.data, P)
                     planarized = (f"; planarized the border ({sum(int(m.sum()) for m, _ in new.values())} line points, "
                                   f"up to {offset:.2f} h off their plane) and deformed the mesh to follow")
             line_vertices = [np.unique(ln.edges) for ln in flines]
@@ -262,6 +254,18 @@ class MESH_OT_crestline_region_invert(_RegionEdit, bpy.types.Operator):
     op_name = "invert"
 
 
+def restore_key(mesh_obj, fo, V: np.ndarray, F: np.ndarray, **options):
+    """core.restore_curvature on the "Crestline" key against the base mesh (V, F), the feature
+    lines held; the result is written back to the key."""
+    X = shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
+    if X is None:
+        raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
+    pts = curves_io.read_feature_points(fo.data)
+    res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], **options)
+    shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+    return res
+
+
 class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
     """Restore the original curvature of the deformed mesh ("Crestline" key), lines held in place"""
 
@@ -281,7 +285,8 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
     def poll(cls, context):
         return context.active_object is not None
 
-    def _active(self, mesh_obj, fo, V, polys, tri_src):
+    def _active(self, mesh_obj, fo, V, F, polys, tri_src):
+        """(n,) bool: the vertices all of whose triangles lie in the selected faces' regions."""
         if self.scope == "all":
             return None
         me = mesh_obj.data
@@ -290,8 +295,7 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
         if not sel.any():
             raise CrestlineError("Active Area 'Selected Regions': select faces of the region(s) in Edit Mode")
         _, poly_region = segment_by_lines(V, polys, feature_lines(fo.data))
-        inside = np.isin(poly_region, poly_region[sel])[tri_src]
-        return inside
+        return interior_vertices(F, np.isin(poly_region, poly_region[sel])[tri_src], len(V))
 
     def execute(self, context):
         t0 = time.perf_counter()
@@ -299,24 +303,13 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
         try:
             mesh_obj, fo = resolve_objects(context)
             V, F, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
-            X = shape_keys.read_shape_key(mesh_obj, SHAPE_KEY)
-            if X is None:
-                raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
-            pts = curves_io.read_feature_points(fo.data)
-            active = None
-            faces_in = self._active(mesh_obj, fo, V, polys, tri_src)
-            if faces_in is not None:  # vertices all of whose triangles lie in the regions
-                active = np.zeros(len(V), bool)
-                active[F[faces_in].ravel()] = True
-                active[F[~faces_in].ravel()] = False
-            res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], active=active,
-                                    k_conf=self.conformal, max_iterations=self.iterations, progress=prog)
+            res = restore_key(mesh_obj, fo, V, F, active=self._active(mesh_obj, fo, V, F, polys, tri_src),
+                              k_conf=self.conformal, max_iterations=self.iterations, progress=prog)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
         finally:
             prog.end()
-        shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
         _report(self, mesh_obj, res, t0, "Restore Curvature")
         return {"FINISHED"}
 
@@ -356,9 +349,7 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
         others = [o for o in context.selected_objects if o.type == "CURVES" and o != fo]
         if self.curve_index < 0 and others:
             src = others[0]
-            P = np.empty(len(src.data.points) * 3, np.float32)
-            src.data.attributes["position"].data.foreach_get("vector", P)
-            P = P.reshape(-1, 3).astype(np.float64)
+            P = curves_io.point_vectors(src.data)
             M = np.array(mesh_obj.matrix_world.inverted() @ src.matrix_world)
             return P @ M[:3, :3].T + M[:3, 3], None
         (c,) = _line_choice(fo, self.curve_index)[:1]
@@ -383,18 +374,11 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
         kind_value = 0 if self.kind == "ridge" else 1
         if c is None:  # join the drawn curve to the feature object (unbound points: projected when used)
             cv.add_curves([len(P)])
-            n = len(cv.points)
-            pos = np.empty(n * 3, np.float32)
-            cv.attributes["position"].data.foreach_get("vector", pos)
-            pos = pos.reshape(-1, 3)
-            pos[n - len(P):] = P
-            cv.attributes["position"].data.foreach_set("vector", pos.ravel())
-            if "crest_rest" in cv.attributes:
-                rest = np.empty(n * 3, np.float32)
-                cv.attributes["crest_rest"].data.foreach_get("vector", rest)
-                rest = rest.reshape(-1, 3)
-                rest[n - len(P):] = P
-                cv.attributes["crest_rest"].data.foreach_set("vector", rest.ravel())
+            for name in ("position", "crest_rest"):
+                if name in cv.attributes:
+                    Q = curves_io.point_vectors(cv, name)
+                    Q[len(Q) - len(P):] = P
+                    curves_io.set_point_vectors(cv, Q, name)
             c = len(cv.curves) - 1
         if "crest_kind" in cv.attributes:
             kinds = np.empty(len(cv.curves), np.int8)

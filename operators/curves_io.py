@@ -19,6 +19,17 @@ def _attr(cv, name: str, width: int, dtype, key: str, default=None):
     return out.reshape(n, width) if width > 1 else out
 
 
+def point_vectors(cv: bpy.types.Curves, name: str = "position") -> np.ndarray:
+    """(n, 3) float64 per-point vectors (positions by default)."""
+    return _attr(cv, name, 3, np.float32, "vector").astype(np.float64)
+
+
+def set_point_vectors(cv: bpy.types.Curves, P: np.ndarray, name: str = "position") -> None:
+    """Write (n, 3) per-point vectors (stored as float32) and tag the curves for redraw."""
+    cv.attributes[name].data.foreach_set("vector", np.ascontiguousarray(P, dtype=np.float32).ravel())
+    cv.update_tag()
+
+
 def read_feature_points(cv: bpy.types.Curves) -> dict[str, np.ndarray]:
     """position, rest, edges, t and the curve index of every point of a Curves datablock.
 

@@ -13,6 +13,7 @@ import bpy
 import numpy as np
 
 from ..core import KINDS
+from ..core.binding import stack_lines
 
 ROLE = "crestline_features"
 #: viewport colours per kind: warm ridges, cool valleys (as in the papers' figures)
@@ -48,9 +49,8 @@ def build_curves(name: str, lines, mesh_obj: bpy.types.Object, topology: str) ->
     if sizes:
         cv.add_curves(sizes)
         cv.set_types(type="POLY")
-        P = np.concatenate([ln.points for ln in lines]).astype(np.float32)
-        edges = np.concatenate([ln.edges for ln in lines]).astype(np.int32)
-        t = np.concatenate([ln.t for ln in lines]).astype(np.float32)
+        P, edges, t, _ = stack_lines(lines)
+        P, edges, t = P.astype(np.float32), edges.astype(np.int32), t.astype(np.float32)
         cv.attributes["position"].data.foreach_set("vector", P.ravel())
         cv.attributes.new("crest_edge", "INT32_2D", "POINT").data.foreach_set("value", edges.ravel())
         cv.attributes.new("crest_t", "FLOAT", "POINT").data.foreach_set("value", t)

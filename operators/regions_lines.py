@@ -76,9 +76,6 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
     def execute(self, context):
         try:
             mesh_obj, fo = deform.resolve_objects(context)
-            was_edit = mesh_obj.mode == "EDIT"
-            if was_edit:
-                bpy.ops.object.mode_set(mode="OBJECT")
             V, _, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
             _, poly_region = segment_by_lines(V, polys, feature_lines(fo.data), gap=self.gap,
                                               min_faces=self.min_faces)
@@ -86,8 +83,6 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
         write_regions(mesh_obj, fo, poly_region)
-        if was_edit:
-            bpy.ops.object.mode_set(mode="EDIT")
         n = int(poly_region.max()) + 1 if len(poly_region) else 0
         self.report({"INFO"}, f"{mesh_obj.name}: {n} regions")
         return {"FINISHED"}
@@ -107,49 +102,47 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         ob = context.active_object
         return ob is not None and ob.type == "MESH"
 
-    def execute(self, context):
-        ob = context.active_object
-        was_edit = ob.mode == "EDIT"
-        if was_edit:
-            bpy.ops.object.mode_set(mode="OBJECT")
+    def _chosen_faces(self, ob) -> tuple[np.ndarray, np.ndarray]:
+        """(faces to select (m,) bool, region indices); segments first when the regions are
+        missing or older than the lines. Object Mode."""
         me = ob.data
         fo = find_feature_object(ob)
         if fo is not None and not regions_current(ob, fo):  # no regions yet, or the lines changed
-            try:
-                V, _, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
-                write_regions(ob, fo, segment_by_lines(V, polys, feature_lines(fo.data))[1])
-            except (mesh_io.MeshInputError, CrestlineError) as ex:
-                if was_edit:
-                    bpy.ops.object.mode_set(mode="EDIT")
-                self.report({"ERROR"}, str(ex))
-                return {"CANCELLED"}
+            V, _, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
+            write_regions(ob, fo, segment_by_lines(V, polys, feature_lines(fo.data))[1])
             self.report({"INFO"}, "Regions recomputed from the current feature lines")
         a = me.attributes.get(REGION_ATTR)
         if a is None:
-            if was_edit:
-                bpy.ops.object.mode_set(mode="EDIT")
-            self.report({"ERROR"}, "The mesh has no regions yet: run Segment by Feature Lines first")
-            return {"CANCELLED"}
+            raise CrestlineError("The mesh has no regions yet: run Segment by Feature Lines first")
         reg = np.empty(len(me.polygons), np.int32)
         a.data.foreach_get("value", reg)
         sel = np.empty(len(me.polygons), bool)
         me.polygons.foreach_get("select", sel)
-        wanted = np.unique(reg[sel]) if self.region < 0 else np.array([self.region])
         if self.region < 0 and not sel.any():
-            if was_edit:
-                bpy.ops.object.mode_set(mode="EDIT")
-            self.report({"ERROR"}, "Select at least one face inside the region(s) first")
-            return {"CANCELLED"}
-        new = np.isin(reg, wanted)
-        me.polygons.foreach_set("select", new)
-        lv, tot = mesh_io.read_polygons(me)
-        vsel = np.zeros(len(me.vertices), bool)
-        vsel[lv[np.repeat(new, tot)]] = True
-        me.vertices.foreach_set("select", vsel)
+            raise CrestlineError("Select at least one face inside the region(s) first")
+        wanted = np.unique(reg[sel]) if self.region < 0 else np.array([self.region])
+        return np.isin(reg, wanted), wanted
+
+    def execute(self, context):
+        ob = context.active_object
+        was_edit = ob.mode == "EDIT"
+        me = ob.data
+        with mesh_io.outside_edit_mode(ob):
+            try:
+                new, wanted = self._chosen_faces(ob)
+            except (mesh_io.MeshInputError, CrestlineError) as ex:
+                self.report({"ERROR"}, str(ex))
+                return {"CANCELLED"}
+            me.polygons.foreach_set("select", new)
+            lv, tot = mesh_io.read_polygons(me)
+            vsel = np.zeros(len(me.vertices), bool)
+            vsel[lv[np.repeat(new, tot)]] = True
+            me.vertices.foreach_set("select", vsel)
+            me.update()
         # edges.foreach_set("select") crashes bpy 5.0.1: set the faces in Edit Mode, in face
         # select mode (regions are sets of faces), and let Blender flush edges and vertices
-        me.update()
-        bpy.ops.object.mode_set(mode="EDIT")
+        if not was_edit:
+            bpy.ops.object.mode_set(mode="EDIT")
         context.tool_settings.mesh_select_mode = (False, False, True)
         import bmesh
 
@@ -163,19 +156,6 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
             bpy.ops.object.mode_set(mode="OBJECT")
         self.report({"INFO"}, f"{int(new.sum())} faces in regions {', '.join(map(str, wanted.tolist()))}")
         return {"FINISHED"}
-
-
-def _restore(mesh_obj, fo):
-    """core.restore_curvature on the "Crestline" key against the base mesh, lines held."""
-    from ..core.restore import restore_curvature
-    from . import shape_keys
-
-    V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
-    X = shape_keys.read_shape_key(mesh_obj, deform.SHAPE_KEY)
-    pts = curves_io.read_feature_points(fo.data)
-    res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"])
-    shape_keys.write_shape_key(mesh_obj, deform.SHAPE_KEY, res.X)
-    return res
 
 
 def _adjust_operator(name: str, label: str, fn, doc: str):
@@ -207,9 +187,7 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
             if not sel.any():
                 self.report({"ERROR"}, "Select a curve (any of its points) or give curve_index")
                 return {"CANCELLED"}
-            P = np.empty(len(cv.points) * 3, np.float32)
-            cv.attributes["position"].data.foreach_get("vector", P)
-            P = P.reshape(-1, 3).astype(np.float64)
+            P = curves_io.point_vectors(cv)
             offs, cyc = curves_io.curve_offsets(cv), curves_io.curve_cyclic(cv)
             try:
                 for c in np.nonzero(sel)[0]:  # one iteration per selected curve
@@ -218,8 +196,7 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
             except CrestlineError as ex:
                 self.report({"ERROR"}, str(ex))
                 return {"CANCELLED"}
-            cv.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
-            cv.update_tag()
+            curves_io.set_point_vectors(cv, P)
             msg = f"{label}: {int(sel.sum())} curve(s)"
             if self.deform_after and ob.get("crestline_features"):
                 s = context.scene.crestline
@@ -231,7 +208,10 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
                 msg += f", mesh deformed (max handle error {res.handle_error:.1e})"
                 if self.restore_after:
                     try:
-                        r = _restore(cv.surface, ob)
+                        from .curvature_edit import restore_key  # it imports this module
+
+                        V, F, _ = mesh_io.read_bound_mesh(cv.surface, ob)
+                        r = restore_key(cv.surface, ob, V, F)
                     except (CrestlineError, mesh_io.MeshInputError) as ex:
                         self.report({"ERROR"}, f"{msg}; Restore Curvature failed: {ex}")
                         return {"CANCELLED"}

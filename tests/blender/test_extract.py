@@ -4,7 +4,7 @@ import bpy
 
 import numpy as np
 import pytest
-from helpers import curve_attr, mesh_object
+from helpers import curve_attr, delete_curve_points, mesh_object
 from mathutils import Euler
 
 from core import shapes
@@ -106,19 +106,11 @@ def test_delete_in_edit_mode_then_save_and_reload_keeps_attributes_consistent(eg
     fo = bpy.data.objects["Egg Features"]
     cv = fo.data
     n_curves, n_points = len(cv.curves), len(cv.points)
-    for o in bpy.context.selected_objects:
-        o.select_set(False)
-    bpy.context.view_layer.objects.active = fo
-    fo.select_set(True)
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.curves.select_all(action="DESELECT")
     offs = curve_offsets(cv)
     sel = np.zeros(n_points, bool)
     sel[offs[1]:offs[2]] = True  # a whole curve
     sel[offs[0] + 3:offs[0] + 8] = True  # and five points of another
-    cv.attributes[".selection"].data.foreach_set("value", sel)
-    assert bpy.ops.curves.delete() == {"FINISHED"}
-    bpy.ops.object.mode_set(mode="OBJECT")
+    delete_curve_points(fo, sel)
     removed = int(sel.sum())
     path = tmp_path / "features.blend"
     bpy.ops.wm.save_as_mainfile(filepath=str(path))

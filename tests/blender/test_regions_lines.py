@@ -4,7 +4,7 @@ import bpy
 
 import numpy as np
 import pytest
-from helpers import curve_attr, mesh_object
+from helpers import curve_attr, delete_curve_points, mesh_object
 
 from core import shapes
 
@@ -67,17 +67,9 @@ def test_regions_follow_the_lines(bumps):
     cv.curve_offset_data.foreach_get("value", offs)
     P = curve_attr(cv, "position", 3)
     ring = next(c for c in range(len(kinds)) if kinds[c] == 1 and P[offs[c]:offs[c + 1], 0].mean() < 0)
-    for o in bpy.context.selected_objects:
-        o.select_set(False)
-    bpy.context.view_layer.objects.active = fo
-    fo.select_set(True)
-    bpy.ops.object.mode_set(mode="EDIT")
-    bpy.ops.curves.select_all(action="DESELECT")
     sel = np.zeros(len(cv.points), bool)
-    sel[offs[ring]:offs[ring + 1]] = True  # delete the left bump's valley ring
-    cv.attributes[".selection"].data.foreach_set("value", sel)
-    assert bpy.ops.curves.delete() == {"FINISHED"}
-    bpy.ops.object.mode_set(mode="OBJECT")
+    sel[offs[ring]:offs[ring + 1]] = True
+    delete_curve_points(fo, sel)  # the left bump's valley ring
     bpy.context.view_layer.objects.active = ob
     assert bpy.ops.mesh.crestline_select_region(region=0) == {"FINISHED"}
     r = regions(ob)

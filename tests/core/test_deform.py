@@ -8,7 +8,7 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
 from core import shapes
-from core.binding import rows_matrix
+from core.binding import rows_matrix, stack_lines
 from core.cache import FactorCache
 from core.deform import ARAPDeformer, DeformSystem, LaplacianDeformer
 from core.deform_job import deform_to_curves
@@ -209,10 +209,7 @@ def two_bumps():
     from core import extract_feature_lines
 
     res = extract_feature_lines(V, F)
-    pos = np.concatenate([ln.points for ln in res.lines])
-    edges = np.concatenate([ln.edges for ln in res.lines])
-    t = np.concatenate([ln.t for ln in res.lines])
-    cur = np.repeat(np.arange(len(res.lines)), [len(ln.points) for ln in res.lines])
+    pos, edges, t, cur = stack_lines(res.lines)
     return V, F, res, pos, edges, t, cur
 
 

@@ -5,8 +5,8 @@ import pytest
 from scipy.spatial import cKDTree
 
 from core import extract_feature_lines, principal_curvatures, shapes
-from core.binding import edge_rows, rows_matrix
-from core.curvature_opt import target_curvatures
+from core.binding import edge_rows, rows_matrix, stack_lines
+from core.curvature_opt import _min_angles, target_curvatures
 from core.deform_job import deform_to_curves
 from core.feature_ops import add_feature, edit_feature
 from core.restore import restore_curvature
@@ -61,10 +61,7 @@ def test_restore_cures_the_dent_an_arap_edit_leaves_between_two_lines():
     them; Restore brings that region's curvature back to the original (>= 90 %)."""
     V, F = shapes.gaussian_bump(8000, 0.3, 0.15, 1.6, centres=((-0.8, 0), (0.8, 0)))
     res = extract_feature_lines(V, F)
-    pos = np.concatenate([ln.points for ln in res.lines])
-    edges = np.concatenate([ln.edges for ln in res.lines])
-    t = np.concatenate([ln.t for ln in res.lines])
-    cur = np.repeat(np.arange(len(res.lines)), [len(ln.points) for ln in res.lines])
+    pos, edges, t, cur = stack_lines(res.lines)
     moved = pos.copy()
     moved[:, 0] += np.sign(moved[:, 0]) * 0.15
     X = deform_to_curves(V, F, position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur,
@@ -82,15 +79,7 @@ def test_restore_cures_the_dent_an_arap_edit_leaves_between_two_lines():
     assert dev(r.X) <= 0.1 * dev(X), (dev(r.X), dev(X))
     C = rows_matrix(*edge_rows(edges, t), len(V))
     assert np.linalg.norm(C @ r.X - C @ X, axis=1).max() <= 0.05 * res.h  # the lines stay put
-    assert r.worst_angle_deg >= 0.5 * _worst_angle(X, F)
-
-
-def _worst_angle(X, F):
-    P = X[F]
-    c = [np.einsum("ij,ij->i", P[:, (k + 1) % 3] - P[:, k], P[:, (k + 2) % 3] - P[:, k])
-         / (np.linalg.norm(P[:, (k + 1) % 3] - P[:, k], axis=1) * np.linalg.norm(P[:, (k + 2) % 3] - P[:, k], axis=1))
-         for k in range(3)]
-    return float(np.degrees(np.arccos(np.clip(np.max(c), -1, 1))))
+    assert r.worst_angle_deg >= 0.5 * _min_angles(X, F).min()
 
 
 def test_add_a_ridge_across_the_flat_part():

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from core import extract_feature_lines, shapes
+from core.binding import stack_lines
 from core.cache import FactorCache
 from core.errors import OptionError
 from core.mesh import prepare_mesh
@@ -21,10 +22,8 @@ def noisy_cylinder():
     rng = np.random.default_rng(0)
     Vn = V + m.vertex_normals() * rng.normal(scale=0.2 * m.h, size=len(V))[:, None]
     res = extract_feature_lines(Vn, F, neighbours=200, smoothing=30)  # the noise settings
-    idx = np.concatenate([ln.edges for ln in res.lines])
-    t = np.concatenate([ln.t for ln in res.lines])
+    _, idx, t, pl = stack_lines(res.lines)
     w = np.stack([1 - t, t], 1)
-    pl = np.repeat(np.arange(len(res.lines)), [len(ln.points) for ln in res.lines])
     return V, Vn, F, m.h, idx, w, pl, res
 
 
