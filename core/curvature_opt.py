@@ -176,8 +176,6 @@ def optimize_curvature(
     near = grow_rings(F, ~pin, 1)
     keep_f = near[F].any(axis=1)
     sub, Fs = submesh(F, keep_f, n)
-    loc = np.full(n, -1, np.int64)
-    loc[sub] = np.arange(len(sub))
     Cs = Ps = None
     if points is not None and points[0].shape[0]:
         C = sp.csr_matrix(points[0])
@@ -189,8 +187,8 @@ def optimize_curvature(
         Cs = C[rows][:, sub]
         Ps = P[rows] - C[rows][:, out] @ X0[out]
     res = _solve(X0[sub], Fs, np.asarray(a, float)[sub], np.asarray(b, float)[sub], (w * near)[sub], pin[sub],
-                 loc[soft_idx], (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent, k_pc=k_pc,
-                 k_conf=k_conf, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
+                 np.searchsorted(sub, soft_idx), (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent,
+                 k_pc=k_pc, k_conf=k_conf, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
                  smooth=smooth_energy, progress=progress, cache=cache)
     Xs, G, pin_s, cached = res.pop("X"), res.pop("G"), pin[sub], res.pop("factor_cached")
     X = X0.copy()
