@@ -24,10 +24,11 @@ sys.path.insert(0, str(ROOT))
 
 import numpy as np  # noqa: E402
 
-from core import extract_feature_lines, shapes  # noqa: E402
-from core.curvature_opt import optimize_curvature, target_curvatures  # noqa: E402
-from core.region_ops import edit_region  # noqa: E402
-from core.segmentation import segment_by_lines  # noqa: E402
+from core import extract_feature_lines  # noqa: E402
+from core.editing.engine import optimize_curvature, target_curvatures  # noqa: E402
+from core.editing.regions import edit_region  # noqa: E402
+from core.lines.segmentation import segment_by_lines  # noqa: E402
+from samples import shapes  # noqa: E402
 
 
 def sphere_case(n):

@@ -29,7 +29,7 @@ def run_one(n: int, repeats: int) -> dict:
     import numpy as np
 
     import core
-    from core import shapes
+    from samples import shapes
 
     V, F = shapes.ellipsoid(n)
     V = V @ shapes.random_rotation(3).T

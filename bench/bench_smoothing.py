@@ -20,11 +20,12 @@ sys.path.insert(0, str(ROOT))
 import numpy as np  # noqa: E402
 import scipy  # noqa: E402
 
-from core import extract_feature_lines, shapes  # noqa: E402
-from core.binding import stack_lines  # noqa: E402
-from core.cache import FactorCache  # noqa: E402
-from core.smoothing import smooth_keeping_lines  # noqa: E402
-from core.solvers import available_backends  # noqa: E402
+from core import extract_feature_lines  # noqa: E402
+from core.linalg.cache import FactorCache  # noqa: E402
+from core.linalg.solvers import available_backends  # noqa: E402
+from core.lines.binding import stack_lines  # noqa: E402
+from core.smoothing.ridge_constrained import smooth_keeping_lines  # noqa: E402
+from samples import shapes  # noqa: E402
 
 
 def main() -> int:

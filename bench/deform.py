@@ -37,9 +37,9 @@ import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 from devext import enable_checkout_extension  # noqa: E402
 
-from core import shapes  # noqa: E402
-from core.deform import ARAPDeformer, DeformSystem  # noqa: E402
-from core.solvers import available_backends  # noqa: E402
+from core.deform.deformers import ARAPDeformer, DeformSystem  # noqa: E402
+from core.linalg.solvers import available_backends  # noqa: E402
+from samples import shapes  # noqa: E402
 
 
 def suzanne(level: int, scale: float, name: str) -> bpy.types.Object:
@@ -119,7 +119,7 @@ def time_modifier(ob, anchors, handle, d, repeats):
 
 def feature_object_on(ob, anchors, handle, E):
     """A Crestline feature object with one point per constrained vertex (t = 0 bindings)."""
-    feature_object = import_module(ADDON + ".operators.feature_object")
+    feature_object = import_module(ADDON + ".operators.feature_io")
     n = len(ob.data.vertices)
     nb = np.full(n, -1)
     nb[E[:, 0]] = E[:, 1]
@@ -145,8 +145,8 @@ def feature_object_on(ob, anchors, handle, E):
 
 
 def time_crestline(ob, anchors, handle, E, d, repeats, method):
-    live = import_module(ADDON + ".operators.deform")
-    cache = import_module(ADDON + ".core.cache").DEFAULT_CACHE
+    live = import_module(ADDON + ".operators.live")
+    cache = import_module(ADDON + ".core.linalg.cache").DEFAULT_CACHE
     cache.clear()
     fo, sl = feature_object_on(ob, anchors, handle, E)
     s = bpy.context.scene.crestline

@@ -1,10 +1,16 @@
-"""Blender operators: read mesh data, call core, write results, report."""
+"""Blender operators: read Blender data, call core, write results, report.
+
+Reading and writing Blender data lives in four modules every operator uses: ``mesh_io`` (the
+mesh), ``feature_io`` (the feature object), ``shape_keys`` (results) and ``region_io`` (face
+regions). The operator modules hold one stage each; ``live`` is the live preview handler.
+"""
 
 import bpy
 
-from . import curvature_edit, deform, extract, regions_lines, smooth
+from . import curvature_lines, curvature_regions, deform, extract, line_adjust, live, regions, restore, smooth
 
-_classes = (*extract.classes, *deform.classes, *smooth.classes, *regions_lines.classes, *curvature_edit.classes)
+_classes = (*extract.classes, *deform.classes, *smooth.classes, *regions.classes, *line_adjust.classes,
+            *curvature_lines.classes, *curvature_regions.classes, *restore.classes)
 
 
 def menu_object(self, context):
@@ -12,24 +18,24 @@ def menu_object(self, context):
     self.layout.operator(extract.MESH_OT_crestline_extract.bl_idname, icon="IPO_EASE_IN_OUT")
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
     self.layout.operator(smooth.MESH_OT_crestline_smooth.bl_idname, icon="MOD_SMOOTH")
-    self.layout.operator(regions_lines.MESH_OT_crestline_segment.bl_idname, icon="FACE_MAPS")
+    self.layout.operator(regions.MESH_OT_crestline_segment.bl_idname, icon="FACE_MAPS")
     if context.mode == "EDIT_MESH":
-        self.layout.operator(regions_lines.MESH_OT_crestline_select_region.bl_idname)
-        for op in curvature_edit.REGION_OPS:
+        self.layout.operator(regions.MESH_OT_crestline_select_region.bl_idname)
+        for op in curvature_regions.REGION_OPS:
             self.layout.operator(op.bl_idname)
-    self.layout.operator(curvature_edit.MESH_OT_crestline_restore_curvature.bl_idname)
-    self.layout.operator(curvature_edit.MESH_OT_crestline_add_feature.bl_idname)
+    self.layout.operator(restore.MESH_OT_crestline_restore_curvature.bl_idname)
+    self.layout.operator(curvature_lines.MESH_OT_crestline_add_feature.bl_idname)
 
 
 def menu_curves(self, context):
     self.layout.separator()
     self.layout.operator(deform.MESH_OT_crestline_deform.bl_idname, icon="MOD_SIMPLEDEFORM")
     self.layout.operator(smooth.CURVES_OT_crestline_set_smooth_weights.bl_idname, icon="MOD_SMOOTH")
-    for op in regions_lines.ADJUSTMENTS:
+    for op in line_adjust.ADJUSTMENTS:
         self.layout.operator(op.bl_idname)
-    for op in curvature_edit.LINE_OPS:
+    for op in curvature_lines.LINE_OPS:
         self.layout.operator(op.bl_idname)
-    self.layout.operator(curvature_edit.MESH_OT_crestline_add_feature.bl_idname)
+    self.layout.operator(curvature_lines.MESH_OT_crestline_add_feature.bl_idname)
 
 
 def register() -> None:
@@ -39,11 +45,11 @@ def register() -> None:
     bpy.types.VIEW3D_MT_edit_mesh.append(menu_object)
     if hasattr(bpy.types, "VIEW3D_MT_edit_curves"):
         bpy.types.VIEW3D_MT_edit_curves.append(menu_curves)
-    deform.register()
+    live.register()
 
 
 def unregister() -> None:
-    deform.unregister()
+    live.unregister()
     if hasattr(bpy.types, "VIEW3D_MT_edit_curves"):
         bpy.types.VIEW3D_MT_edit_curves.remove(menu_curves)
     bpy.types.VIEW3D_MT_edit_mesh.remove(menu_object)

@@ -8,7 +8,7 @@ from bpy.props import EnumProperty, FloatProperty, IntProperty
 import time
 
 from ..core import CrestlineError, extract_feature_lines
-from . import feature_object, mesh_io
+from . import feature_io, mesh_io
 from .common import SceneDefaults, with_props
 
 MODE_ITEMS = [
@@ -74,7 +74,7 @@ class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
             res = extract_feature_lines(V, F, **{k: getattr(self, k) for k in OPTION_NAMES})
             if big:
                 wm.progress_update(2)
-            ob = feature_object.write_feature_object(context, obj, res.lines, topo)
+            ob = feature_io.write_feature_object(context, obj, res.lines, topo)
         except CrestlineError as ex:
             self.report({"ERROR"}, f"Crestline: {ex}")
             return {"CANCELLED"}

@@ -6,7 +6,11 @@ import bpy
 
 import numpy as np
 
+from . import mesh_io
 from .mesh_io import outside_edit_mode
+
+EDIT_KEY = "Crestline"  # deformations and curvature edits
+SMOOTH_KEY = "Crestline Smooth"
 
 
 def write_shape_key(obj: bpy.types.Object, name: str, X: np.ndarray) -> bpy.types.ShapeKey:
@@ -43,3 +47,9 @@ def anchor_vertices(obj: bpy.types.Object, group: str) -> np.ndarray:
     gi = vg.index
     return np.array([v.index for v in obj.data.vertices if any(g.group == gi and g.weight > 0 for g in v.groups)],
                     dtype=np.int64)
+
+
+def current_shape(mesh_obj: bpy.types.Object) -> np.ndarray:
+    """The "Crestline" key's positions, or the base mesh's when there is no such key."""
+    X = read_shape_key(mesh_obj, EDIT_KEY)
+    return X if X is not None else mesh_io.read_vertices(mesh_obj.data)

@@ -11,13 +11,11 @@ import time
 import numpy as np
 
 from ..core import CrestlineError
-from ..core.curve_constraints import constraints_from_curves
+from ..core.deform.constraints import constraints_from_curves
 from ..core.smoothing import PAPER_PRESET, smooth_keeping_lines
-from . import curves_io, mesh_io, shape_keys
+from . import feature_io, mesh_io, shape_keys
 from .common import SceneDefaults, with_props
-from .deform import resolve_objects
 
-SHAPE_KEY = "Crestline Smooth"
 WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
 METHOD_ITEMS = [
     ("ridge", "Keep Feature Lines", "Laplacian smoothing with the feature lines as soft constraints (Hu et al.)"),
@@ -49,30 +47,6 @@ smooth_props = with_props(SMOOTH_PROPS)
 OPTION_NAMES = tuple(SMOOTH_PROPS)
 
 
-def curve_float(cv, name: str) -> np.ndarray | None:
-    a = cv.attributes.get(name)
-    if a is None or a.domain != "CURVE":
-        return None
-    out = np.empty(len(cv.curves), np.float32)
-    a.data.foreach_get("value", out)
-    return out.astype(np.float64)
-
-
-def selected_curves(cv) -> np.ndarray:
-    """(c,) bool: curves with a selected point (or selected themselves)."""
-    sel = cv.attributes.get(".selection")
-    nc = len(cv.curves)
-    if sel is None:
-        return np.zeros(nc, dtype=bool)
-    if sel.domain == "CURVE":
-        out = np.empty(nc, dtype=bool)
-        sel.data.foreach_get("value", out)
-        return out
-    pts = np.empty(len(cv.points), dtype=bool)
-    sel.data.foreach_get("value", pts)
-    return np.add.reduceat(pts, curves_io.curve_offsets(cv)[:-1]) > 0 if len(pts) else np.zeros(nc, dtype=bool)
-
-
 @smooth_props
 class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
     """Smooth the mesh while keeping its feature lines (result in shape key "Crestline Smooth")"""
@@ -85,13 +59,13 @@ class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
     def execute(self, context):
         t0 = time.perf_counter()
         try:
-            mesh_obj, fo = resolve_objects(context)
+            mesh_obj, fo = feature_io.resolve_objects(context)
             V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
-            pts = curves_io.read_feature_points(fo.data)
+            pts = feature_io.read_feature_points(fo.data)
             cur = pts["curve_of_point"]
             use = np.ones(len(fo.data.curves), dtype=bool)
             if self.smooth_lines == "selected":
-                use = selected_curves(fo.data)
+                use = feature_io.selected_curves(fo.data)
                 if not use.any():
                     raise CrestlineError("no curve of the feature object is selected (Lines: Selected)")
             keep = use[cur]
@@ -103,11 +77,11 @@ class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
             if self.paper_preset:
                 opts.update(PAPER_PRESET)
             # per-line weights (NaN where unset)
-            line_w, line_l = curve_float(fo.data, WEIGHT_ATTR), curve_float(fo.data, LAMBDA_ATTR)
+            line_w, line_l = feature_io.curve_float(fo.data, WEIGHT_ATTR), feature_io.curve_float(fo.data, LAMBDA_ATTR)
             res = smooth_keeping_lines(
                 V, F, idx=cc.idx, w=cc.w, point_line=cur[keep], method=self.smooth_method,
                 line_omega=line_w, line_lambda=line_l, **opts)
-            shape_keys.write_shape_key(mesh_obj, SHAPE_KEY, res.X)
+            shape_keys.write_shape_key(mesh_obj, shape_keys.SMOOTH_KEY, res.X)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
             return {"CANCELLED"}
@@ -135,7 +109,7 @@ class CURVES_OT_crestline_set_smooth_weights(bpy.types.Operator):
 
     def execute(self, context):
         cv = context.active_object.data
-        sel = selected_curves(cv)
+        sel = feature_io.selected_curves(cv)
         if not sel.any():
             self.report({"ERROR"}, "Select points of the curves to weight first (Edit Mode)")
             return {"CANCELLED"}

@@ -2,7 +2,7 @@
 
 import bpy
 
-from ..operators import deform, smooth
+from ..operators import deform, feature_io, live, region_io, smooth
 from ..operators.extract import OPTION_NAMES, extract_props
 
 
@@ -13,7 +13,7 @@ class CrestlineSettings(bpy.types.PropertyGroup):
     """Scene-level defaults that the sidebar buttons pass to the operators."""
 
     live: bpy.props.BoolProperty(
-        name="Live", default=False, update=deform.live_toggled,
+        name="Live", default=False, update=live.live_toggled,
         description="Re-deform the mesh on every edit of its feature curves (cached factorisation); the "
                     "anchor group is read when Live is switched on")
 
@@ -51,11 +51,8 @@ def draw_regions(layout, obj, limit: int = 8) -> None:
     sizes = np.bincount(reg[reg >= 0]) if len(reg) else np.zeros(0, int)
     box = layout.box()
     box.label(text=f"{len(sizes)} regions", icon="FACE_MAPS")
-    from ..operators.feature_object import find_feature_object
-    from ..operators.regions_lines import regions_current
-
-    fo = find_feature_object(obj)
-    if fo is not None and not regions_current(obj, fo):
+    fo = feature_io.find_feature_object(obj)
+    if fo is not None and not region_io.regions_current(obj, fo):
         box.label(text="The lines changed: segment again", icon="ERROR")
     for r in np.argsort(-sizes)[:limit]:
         row = box.row(align=True)
@@ -75,9 +72,7 @@ class VIEW3D_PT_crestline_features(bpy.types.Panel):
         draw_options(layout, context.scene.crestline, OPTION_NAMES, "mesh.crestline_extract", "IPO_EASE_IN_OUT")
         obj = context.active_object
         if obj is not None and obj.type == "MESH":
-            from ..operators.feature_object import find_feature_object
-
-            fo = find_feature_object(obj)
+            fo = feature_io.find_feature_object(obj)
             if fo is not None:
                 col = layout.column(align=True)
                 col.label(text=f"{fo.name}: {len(fo.data.curves)} lines", icon="OUTLINER_OB_CURVES")

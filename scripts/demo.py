@@ -24,7 +24,7 @@ import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 from devext import enable_checkout_extension  # noqa: E402
 
-from core import shapes  # noqa: E402
+from samples import shapes  # noqa: E402
 
 
 def sample_object(name: str = "Sample") -> bpy.types.Object:

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from helpers import curve_attr, mesh_object
 
-from core import shapes
-from core.curvature_opt import target_curvatures
+from core.editing.engine import target_curvatures
+from samples import shapes
 
 
 def key(ob):

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from helpers import curve_attr, mesh_object
 
-from core import shapes
+from samples import shapes
 
 
 def offsets(cv):
@@ -100,8 +100,8 @@ def test_undo_restores_previous_shape_key_state(bumps):
 
 def test_live_preview_three_edits_one_factorisation(bumps, addon):
     ob, fo = bumps
-    cache = importlib.import_module(addon + ".core.cache").DEFAULT_CACHE
-    live = importlib.import_module(addon + ".operators.deform")
+    cache = importlib.import_module(addon + ".core.linalg.cache").DEFAULT_CACHE
+    live = importlib.import_module(addon + ".operators.live")
     cache.clear()
     scene = bpy.context.scene
     scene.crestline.method = "laplacian_cotan"

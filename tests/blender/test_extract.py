@@ -7,7 +7,7 @@ import pytest
 from helpers import curve_attr, delete_curve_points, mesh_object
 from mathutils import Euler
 
-from core import shapes
+from samples import shapes
 
 ALL = dict(mode="all", min_strength=0, min_sharpness=0, min_length=0, min_mean_sharpness=0)
 

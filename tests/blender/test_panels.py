@@ -8,7 +8,7 @@ import importlib
 import pytest
 from helpers import mesh_object
 
-from core import shapes
+from samples import shapes
 
 
 class RecordingLayout:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from helpers import curve_attr, delete_curve_points, mesh_object
 
-from core import shapes
+from samples import shapes
 
 
 @pytest.fixture
@@ -109,7 +109,7 @@ def test_circularize_then_restore_curvature(bumps):
     shrinks."""
     from scipy.spatial import cKDTree
 
-    from core.curvature_opt import target_curvatures
+    from core.editing.engine import target_curvatures
 
     ob, fo, V, F = bumps
     cv = fo.data

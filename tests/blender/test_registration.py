@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from helpers import curve_attr, mesh_object
 
-from core import shapes
+from samples import shapes
 
 
 def test_addon_is_loaded_as_extension(addon):

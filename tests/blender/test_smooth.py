@@ -9,7 +9,7 @@ import pytest
 from helpers import curve_attr, mesh_object
 
 from core.mesh import prepare_mesh
-from core.meshfile import read_mesh
+from samples.meshfile import read_mesh
 
 MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
 FANDISK = MESHES / "libigl_fandisk.off"

@@ -2,8 +2,9 @@ import numpy as np
 import pytest
 from analytic import ellipsoid_principal_curvatures
 
-from core import principal_curvatures, shapes
+from core import principal_curvatures
 from core.errors import OptionError
+from samples import shapes
 
 
 def test_unit_sphere_is_convex_positive_and_flips_with_orientation():

@@ -4,9 +4,9 @@ halving its curvatures, soft point constraints and cancellation."""
 import numpy as np
 import pytest
 
-from core import shapes
-from core.curvature_opt import optimize_curvature, target_curvatures
-from core.curvature_tensor import CurvatureTopology, curvature_energy, tensor_curvatures
+from core.editing.engine import optimize_curvature, target_curvatures
+from core.editing.tensor import CurvatureTopology, curvature_energy, tensor_curvatures
+from samples import shapes
 
 
 @pytest.mark.parametrize("smooth", [False, True])
@@ -77,7 +77,7 @@ def test_targets_on_a_vertex_subset_match_the_whole_mesh():
 def test_soft_points_hold_a_line_on_its_edges():
     """points=(C, P): points on the edges of a small polar cap held softly while the sphere grows
     (by translation it can keep them)."""
-    from core.binding import edge_rows, rows_matrix
+    from core.lines.binding import edge_rows, rows_matrix
 
     V, F = shapes.ellipsoid(2000, 1.0, 1.0, 1.0)
     k1, k2 = target_curvatures(V, F)

@@ -7,15 +7,15 @@ import pytest
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from core import shapes
-from core.binding import rows_matrix, stack_lines
-from core.cache import FactorCache
-from core.deform import ARAPDeformer, DeformSystem, LaplacianDeformer
-from core.deform_job import deform_to_curves
+from core.deform.deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
+from core.deform.job import deform_to_curves
 from core.errors import CrestlineError, SolverError
-from core.laplacian import cotangent_laplacian, uniform_laplacian
-from core.meshfile import read_mesh
-from core.solvers import SPDSolver, available_backends
+from core.linalg.cache import FactorCache
+from core.linalg.solvers import SPDSolver, available_backends
+from core.lines.binding import rows_matrix, stack_lines
+from core.mesh.laplacian import cotangent_laplacian, uniform_laplacian
+from samples import shapes
+from samples.meshfile import read_mesh
 
 SHARED = Path(__file__).resolve().parents[3] / "shared" / "meshes"
 

@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from core import extract_feature_lines, principal_curvatures, shapes
-from core.binding import edge_rows, rows_matrix, stack_lines
-from core.curvature_opt import _min_angles, target_curvatures
-from core.deform_job import deform_to_curves
-from core.feature_ops import add_feature, edit_feature
-from core.restore import restore_curvature
+from core import extract_feature_lines, principal_curvatures
+from core.deform.job import deform_to_curves
+from core.editing.engine import _min_angles, target_curvatures
+from core.editing.lines import add_feature, edit_feature
+from core.editing.restore import restore_curvature
+from core.lines.binding import edge_rows, rows_matrix, stack_lines
+from samples import shapes
 
 
 @pytest.fixture(scope="module")

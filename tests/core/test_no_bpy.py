@@ -10,7 +10,8 @@ ROOT = Path(__file__).resolve().parents[2]
 def test_core_imports_without_bpy_in_a_fresh_process():
     code = (
         "import sys; sys.modules['bpy'] = None; sys.path.insert(0, sys.argv[1]);"
-        "import core, core.shapes as s;"
+        "import core, pkgutil, importlib, samples.shapes as s;"
+        "[importlib.import_module(m.name) for m in pkgutil.walk_packages(core.__path__, 'core.')];"
         "V, F = s.ellipsoid(2000); r = core.extract_feature_lines(V, F);"
         "assert 'bpy' not in [m for m in sys.modules if sys.modules[m] is not None];"
         "print(len(r.lines))"

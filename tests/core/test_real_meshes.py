@@ -8,7 +8,7 @@ from scipy.spatial import cKDTree
 
 from core import extract_feature_lines
 from core.mesh import face_normals_areas, prepare_mesh
-from core.meshfile import read_mesh
+from samples.meshfile import read_mesh
 
 MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
 FILES = sorted(p for p in MESHES.glob("*") if p.suffix in (".off", ".obj")) if MESHES.is_dir() else []

@@ -3,10 +3,11 @@
 import numpy as np
 import pytest
 
-from core import extract_feature_lines, shapes
-from core.curvature_opt import target_curvatures
-from core.region_ops import edit_region
-from core.segmentation import segment_by_lines
+from core import extract_feature_lines
+from core.editing.engine import target_curvatures
+from core.editing.regions import edit_region
+from core.lines.segmentation import segment_by_lines
+from samples import shapes
 
 
 @pytest.fixture(scope="module")
@@ -73,8 +74,8 @@ def test_flattening_inside_a_non_planar_line_is_a_named_conflict_and_the_relaxat
 def test_flatten_after_planarizing_the_enclosing_line_has_no_conflict():
     """Zhou et al. §3.2: the enclosing lines are planarised (and the mesh deformed to follow)
     before flattening, so a saddle-shaped rim no longer conflicts with flat targets."""
-    from core.line_adjust import best_fit_plane
-    from core.region_ops import planarize_enclosing_lines
+    from core.editing.regions import planarize_enclosing_lines
+    from core.lines.adjust import best_fit_plane
 
     V, F = shapes.gaussian_bump(6000)
     res = extract_feature_lines(V, F)
@@ -96,7 +97,7 @@ def test_flatten_after_planarizing_the_enclosing_line_has_no_conflict():
 
 
 def test_a_redo_with_another_factor_reuses_the_factorisation(bump):
-    from core.cache import FactorCache
+    from core.linalg.cache import FactorCache
 
     V, F, tri, inner, ring_z, top = bump
     cache = FactorCache()

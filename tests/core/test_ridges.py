@@ -5,9 +5,10 @@ import pytest
 from analytic import ABC, bump_valley_radius, ellipsoid_ridge_curves
 from scipy.spatial import cKDTree
 
-from core import extract_feature_lines, shapes
+from core import extract_feature_lines
 from core.errors import OptionError
 from core.mesh import prepare_mesh
+from samples import shapes
 
 NO_FILTER = dict(min_strength=0, min_sharpness=0, min_length=0, min_mean_sharpness=0)
 NOISE_SETTINGS = dict(neighbours=200, smoothing=30)  # documented in the README

@@ -1,6 +1,6 @@
 import numpy as np
 
-from core.rotations import closest_rotations, improve_rotations, rotations_to_quaternions
+from core.deform.rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 
 
 def svd_reference(S):

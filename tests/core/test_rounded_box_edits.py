@@ -5,11 +5,12 @@ import numpy as np
 import pytest
 from scipy.spatial import cKDTree
 
-from core import extract_feature_lines, principal_curvatures, shapes
-from core.curvature_opt import target_curvatures
-from core.feature_ops import edit_feature
-from core.region_ops import edit_region
-from core.segmentation import segment_by_lines
+from core import extract_feature_lines, principal_curvatures
+from core.editing.engine import target_curvatures
+from core.editing.lines import edit_feature
+from core.editing.regions import edit_region
+from core.lines.segmentation import segment_by_lines
+from samples import shapes
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +89,7 @@ def test_erase_an_edge_ridge_keeps_the_others(box):
 def test_planarize_the_border_of_a_face_then_flatten(box):
     """The face's border runs over four ridge lines that meet at the corners (and continue down
     the sides): only its own points are planarised, without fold-overs."""
-    from core.region_ops import planarize_enclosing_lines
+    from core.editing.regions import planarize_enclosing_lines
 
     V, F, res, tri = box
     top = tri[np.argmax(V[F].mean(1)[:, 2])]

@@ -1,10 +1,11 @@
 import numpy as np
 import pytest
 
-from core import extract_feature_lines, shapes
+from core import extract_feature_lines
 from core.errors import CrestlineError
-from core.line_adjust import best_fit_circle, circularize, planarize, smooth_line, straighten
-from core.segmentation import segment_by_lines
+from core.lines.adjust import best_fit_circle, circularize, planarize, smooth_line, straighten
+from core.lines.segmentation import segment_by_lines
+from samples import shapes
 
 
 def test_bump_valley_ring_splits_the_disc_in_two():

@@ -3,12 +3,13 @@
 import numpy as np
 import pytest
 
-from core import extract_feature_lines, shapes
-from core.binding import stack_lines
-from core.cache import FactorCache
+from core import extract_feature_lines
 from core.errors import OptionError
+from core.linalg.cache import FactorCache
+from core.lines.binding import stack_lines
 from core.mesh import prepare_mesh
-from core.smoothing import PAPER_PRESET, smooth_keeping_lines
+from core.smoothing.ridge_constrained import PAPER_PRESET, smooth_keeping_lines
+from samples import shapes
 
 
 def volume(X, F):

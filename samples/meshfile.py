@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import MeshError
+from core.errors import MeshError
 
 __all__ = ["read_mesh"]
 

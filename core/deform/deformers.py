@@ -1,7 +1,7 @@
 """Mesh deformation driven by point constraints: Laplacian editing and ARAP.
 
 Constraints are rows ``sum_k w[r, k] V'[idx[r, k]] = target[r]`` (barycentric bindings, see
-binding.py); ``fixed`` vertices are hard-pinned at their rest positions (anchor vertex group,
+lines/binding.py); ``fixed`` vertices are hard-pinned at their rest positions (anchor vertex group,
 outside the region of interest) and removed from the unknowns.
 
 * Laplacian editing (Sorkine et al. 2004; Hu et al. 2014 §IV):
@@ -25,12 +25,12 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
-from .binding import rows_matrix
-from .errors import OptionError, SolverError
-from .laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
-from .mesh import face_edges, vertex_adjacency
+from ..errors import OptionError, SolverError
+from ..linalg.solvers import SPDSolver, array_key
+from ..lines.binding import rows_matrix
+from ..mesh import face_edges, vertex_adjacency
+from ..mesh.laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
 from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
-from .solvers import SPDSolver, array_key
 
 __all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "WEIGHTS"]
 

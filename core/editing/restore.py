@@ -18,9 +18,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .binding import edge_rows, rows_matrix
-from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
-from .errors import OptionError
+from ..errors import OptionError
+from ..lines.binding import edge_rows, rows_matrix
+from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["restore_curvature"]
 

@@ -29,9 +29,9 @@ from itertools import product
 import numpy as np
 import scipy.sparse as sp
 
-from .errors import OptionError
-from .mesh import TriMesh, prepare_mesh
-from .neighbours import ring_neighbourhoods
+from ..errors import OptionError
+from ..mesh import TriMesh, prepare_mesh
+from ..mesh.neighbours import ring_neighbourhoods
 
 __all__ = ["CurvatureField", "principal_curvatures", "curvature_field", "smooth_extremality"]
 

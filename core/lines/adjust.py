@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import CrestlineError
+from ..errors import CrestlineError
 
 __all__ = ["straighten", "planarize", "circularize", "smooth_line", "best_fit_plane", "best_fit_circle"]
 

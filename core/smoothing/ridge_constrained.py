@@ -26,12 +26,12 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .binding import rows_matrix
-from .cache import DEFAULT_CACHE, FactorCache
-from .errors import OptionError, SolverError, StaleFactorizationError
-from .laplacian import uniform_laplacian
-from .mesh import TriMesh, prepare_mesh
-from .solvers import SPDSolver, array_key
+from ..errors import OptionError, SolverError, StaleFactorizationError
+from ..linalg.cache import DEFAULT_CACHE, FactorCache
+from ..linalg.solvers import SPDSolver, array_key
+from ..lines.binding import rows_matrix
+from ..mesh import TriMesh, prepare_mesh
+from ..mesh.laplacian import uniform_laplacian
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 

@@ -26,10 +26,10 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.sparse import csgraph
 
+from ..errors import OptionError
+from ..mesh import TriMesh, prepare_mesh
+from ..mesh.neighbours import ring_neighbourhoods
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
-from .errors import OptionError
-from .mesh import TriMesh, prepare_mesh
-from .neighbours import ring_neighbourhoods
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 

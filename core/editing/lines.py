@@ -17,9 +17,9 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
-from .errors import CrestlineError, OptionError
-from .mesh import vertex_adjacency
+from ..errors import CrestlineError, OptionError
+from ..mesh import vertex_adjacency
+from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
 

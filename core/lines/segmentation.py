@@ -13,7 +13,7 @@ import scipy.sparse as sp
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
-from .mesh import TriMesh, prepare_mesh
+from ..mesh import TriMesh, prepare_mesh
 
 __all__ = ["segment_by_lines", "cut_edges"]
 

@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from .curvature_opt import OptimizeResult, optimize_curvature, target_curvatures
-from .errors import CrestlineError, OptionError
-from .mesh import grow_rings, interior_vertices, vertices_of
+from ..errors import CrestlineError, OptionError
+from ..mesh import grow_rings, interior_vertices, vertices_of
+from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["REGION_OPS", "region_targets", "edit_region", "planarize_enclosing_lines"]
 
@@ -43,9 +43,9 @@ def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndar
     Returns (X', {line index: (point mask, new positions of those points)}, the largest offset in
     h); X' is X and the dict empty when the boundary is already planar within ``tol`` h.
     """
-    from .binding import edge_rows, stack_lines
-    from .deform_job import deform_to_curves
-    from .line_adjust import best_fit_plane
+    from ..deform.job import deform_to_curves
+    from ..lines.adjust import best_fit_plane
+    from ..lines.binding import edge_rows, stack_lines
 
     X = np.asarray(X, float)
     h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))

@@ -1,7 +1,7 @@
 """One deformation request, as the operator and the live preview issue it (no bpy here).
 
 Curve data in, deformed vertex positions out, through the factorisation cache: the system
-matrix is rebuilt only when something it depends on changes (see cache.py).
+matrix is rebuilt only when something it depends on changes (see linalg/cache.py).
 """
 
 from __future__ import annotations
@@ -11,11 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .cache import DEFAULT_CACHE, FactorCache
-from .curve_constraints import constraints_from_curves
-from .deform import ARAPDeformer, DeformSystem, LaplacianDeformer
-from .errors import CrestlineError, OptionError
-from .solvers import array_key
+from ..errors import CrestlineError, OptionError
+from ..linalg.cache import DEFAULT_CACHE, FactorCache
+from ..linalg.solvers import array_key
+from .constraints import constraints_from_curves
+from .deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
 
 __all__ = ["METHODS", "DeformResult", "deform_to_curves"]
 
@@ -41,7 +41,7 @@ def _outside_touched_regions(V, F, position, rest, edges, curve_of_point, h, anc
     """Anchors plus every vertex outside the regions that a moved point's edge touches."""
     from types import SimpleNamespace
 
-    from .segmentation import segment_by_lines
+    from ..lines.segmentation import segment_by_lines
 
     edges = np.asarray(edges, np.int64).reshape(-1, 2)
     cur = np.asarray(curve_of_point, np.int64)

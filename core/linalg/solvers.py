@@ -10,7 +10,7 @@ import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 
-from .errors import SolverError, StaleFactorizationError
+from ..errors import SolverError, StaleFactorizationError
 
 __all__ = ["SPDSolver", "available_backends", "array_key"]
 

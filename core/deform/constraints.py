@@ -13,8 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from .binding import bind_to_surface, edge_rows
-from .errors import CrestlineError
+from ..errors import CrestlineError
+from ..lines.binding import bind_to_surface, edge_rows
 
 __all__ = ["CurveConstraints", "constraints_from_curves"]
 

@@ -228,7 +228,7 @@ def curvature_energy(X: np.ndarray, topo: CurvatureTopology, a: np.ndarray, b: n
         d = np.sqrt(np.maximum(2 * q - s * s, 0.0) + eps)
         Ev = q - (a + b) * s - (a - b) * d + a * a + b * b
         fs, fq = -(a + b) + (a - b) * s / d, 1.0 - (a - b) / d
-    E = float(np.sum(weight * Av * Ev))  # not np.dot: no BLAS (see curvature_opt)
+    E = float(np.sum(weight * Av * Ev))  # not np.dot: no BLAS (see engine.py)
     n = topo.n
     wA = weight * Av
     gs, gq = wA * fs, wA * fq

@@ -3,7 +3,7 @@
     E(X) = k_pc E_pc + k_conf E_conf / h^2
 
 * E_pc = sum_v w_v A_v [(k1_v - a_v)^2 + (k2_v - b_v)^2] with the smooth tensor curvatures of
-  curvature_tensor.py; targets (a, b) come from the same estimator on the mesh before the edit.
+  tensor.py; targets (a, b) come from the same estimator on the mesh before the edit.
 * E_conf = sum_T (E_D,T - A'_T): the Dirichlet energy of the map from the reference triangles
   (cotangent weights of the reference) minus the deformed area; >= 0, zero exactly when every
   triangle is a similarity of its reference (conformal), so unedited parts cost nothing.
@@ -32,18 +32,18 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from .cache import FactorCache
-from .curvature_tensor import (
+from ..errors import OptionError, SolverError
+from ..linalg.cache import FactorCache
+from ..linalg.solvers import SPDSolver, array_key
+from ..mesh import face_normals_areas, grow_rings, submesh
+from ..mesh.laplacian import cotangent_laplacian
+from .tensor import (
     CurvatureTopology,
     curvature_energy,
     face_cross,
     scatter_face_cross_grad,
     tensor_curvatures,
 )
-from .errors import OptionError, SolverError
-from .laplacian import cotangent_laplacian
-from .mesh import face_normals_areas, grow_rings, submesh
-from .solvers import SPDSolver, array_key
 
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
 

@@ -1,0 +1,99 @@
+"""Per-element quantities and index sets of triangle meshes.
+
+Face normals and areas, the undirected edge list, vertex adjacency, one-ring growth, the
+vertices of a face set and the sub-mesh they span, and chaining a set of edges into a path.
+Conventions as in ``prepare``: ``F`` (m, 3) int64, ``E`` (k, 2) int64 with ``E[:, 0] < E[:, 1]``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..errors import CrestlineError
+
+__all__ = ["face_normals_areas", "face_edges", "chain_edges", "vertices_of", "interior_vertices", "submesh",
+           "grow_rings", "vertex_adjacency"]
+
+
+def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Unit face normals (m, 3) (right-hand rule on the corner order) and face areas (m,)."""
+    c = np.cross(V[F[:, 1]] - V[F[:, 0]], V[F[:, 2]] - V[F[:, 0]])
+    dbl = np.linalg.norm(c, axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        N = c / dbl[:, None]
+    N[dbl == 0] = 0.0
+    return N, 0.5 * dbl
+
+
+def face_edges(F: np.ndarray) -> np.ndarray:
+    """(k, 2) unique undirected edges of the triangles F, ``E[:, 0] < E[:, 1]``."""
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    return np.unique(np.sort(he, axis=1), axis=0)
+
+
+def chain_edges(edges: np.ndarray) -> tuple[np.ndarray, bool]:
+    """Vertex order of a set of edges forming one simple path or loop: (vertices, closed).
+
+    Raises CrestlineError when the edges branch, are empty or form several pieces."""
+    E = np.asarray(edges, np.int64).reshape(-1, 2)
+    if len(E) == 0:
+        raise CrestlineError("no edge is selected: select an edge path")
+    verts, inv = np.unique(E, return_inverse=True)
+    inv = inv.reshape(-1, 2)
+    deg = np.bincount(inv.ravel(), minlength=len(verts))
+    if deg.max() > 2:
+        raise CrestlineError("the selected edges branch: select a single edge path")
+    nbr = [[] for _ in verts]
+    for a, b in inv:  # one pass over the selected path (a handful of edges), not a mesh loop
+        nbr[a].append(b)
+        nbr[b].append(a)
+    ends = np.flatnonzero(deg == 1)
+    closed = len(ends) == 0
+    order, prev = [int(ends[0]) if len(ends) else 0], -1
+    while True:
+        nxt = [v for v in nbr[order[-1]] if v != prev]
+        if not nxt or (closed and nxt[0] == order[0]):
+            break
+        prev = order[-1]
+        order.append(nxt[0])
+    if len(order) != len(verts):
+        raise CrestlineError("the selected edges form several pieces: select a single edge path")
+    return verts[order], closed
+
+
+def vertices_of(F: np.ndarray, faces: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool: the vertices of the faces selected by ``faces`` (bool mask or indices)."""
+    out = np.zeros(n, dtype=bool)
+    out[np.asarray(F)[faces].ravel()] = True
+    return out
+
+
+def interior_vertices(F: np.ndarray, faces: np.ndarray, n: int) -> np.ndarray:
+    """(n,) bool: vertices all of whose faces are selected by the bool mask ``faces``."""
+    faces = np.asarray(faces, bool)
+    return vertices_of(F, faces, n) & ~vertices_of(F, ~faces, n)
+
+
+def submesh(F: np.ndarray, faces: np.ndarray, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex indices used by the selected faces, those faces re-indexed to them)."""
+    Fk = np.asarray(F)[faces]
+    sub = np.flatnonzero(vertices_of(Fk, slice(None), n))
+    loc = np.zeros(n, np.int64)
+    loc[sub] = np.arange(len(sub))
+    return sub, loc[Fk]
+
+
+def grow_rings(F: np.ndarray, mask: np.ndarray, rings: int = 1) -> np.ndarray:
+    """(n,) bool: ``mask`` grown by ``rings`` one-rings (vertices sharing a triangle)."""
+    out = np.asarray(mask, bool).copy()
+    for _ in range(rings):
+        out[F[out[F].any(axis=1)].ravel()] = True
+    return out
+
+
+def vertex_adjacency(F: np.ndarray, n: int) -> sp.csr_matrix:
+    """Symmetric (n, n) 0/1 float adjacency of the triangles' vertices."""
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    A = sp.coo_matrix((np.ones(len(he)), (he[:, 0], he[:, 1])), shape=(n, n)).tocsr()
+    return ((A + A.T) > 0).astype(float).tocsr()

@@ -1,0 +1,170 @@
+"""Curvature edits along one feature line, on the engine (core.editing): sharpen / blur /
+erase a line (Zhou et al. 2011, §3.1) and add a ridge or valley along a drawn curve.
+
+Every result goes into the "Crestline" shape key and starts from its current state (or the base
+mesh), so deform -> restore -> sharpen compose; the Basis is never touched.
+"""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import EnumProperty, FloatProperty, IntProperty
+
+import time
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.editing.lines import add_feature, edit_feature
+from ..core.mesh import chain_edges
+from . import feature_io, mesh_io, shape_keys
+from .curvature_run import KIND_NAMES, Progress, line_choice, read_bound, report_solve
+
+
+class _LineEdit:
+    bl_options = {"REGISTER", "UNDO"}
+    op_name = ""
+    curve_index: IntProperty(name="Curve", default=-1, min=-1, description="Curve to edit; -1: the selected ones")
+    width: FloatProperty(name="Band Width", default=0.0, min=0.0, soft_max=20.0,
+                         description="Band around the line in mean edge lengths (0: the default of the edit)")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def extra(self) -> dict:
+        return {}
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        prog = Progress(context, self.iterations)
+        try:
+            mesh_obj, fo, V, F = read_bound(context)
+            X = shape_keys.current_shape(mesh_obj)
+            kinds = np.zeros(len(fo.data.curves), np.int8)
+            if "crest_kind" in fo.data.attributes:
+                fo.data.attributes["crest_kind"].data.foreach_get("value", kinds)
+            pts = feature_io.read_feature_points(fo.data)
+            for c in line_choice(fo, self.curve_index):  # one solve per chosen line
+                P = pts["position"][pts["curve_of_point"] == c]
+                res = edit_feature(X, F, P, KIND_NAMES[int(kinds[c])], self.op_name,
+                                   width=self.width or None, max_iterations=self.iterations, progress=prog,
+                                   **self.extra())
+                X = res.X
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        finally:
+            prog.end()
+        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, X)
+        report_solve(self, mesh_obj, res, t0, self.bl_label)
+        return {"FINISHED"}
+
+class MESH_OT_crestline_sharpen(_LineEdit, bpy.types.Operator):
+    """Sharpen the selected ridge (kmax x s) or valley (kmin x s) with a smooth band"""
+
+    bl_idname = "mesh.crestline_sharpen"
+    bl_label = "Sharpen Feature Line"
+    op_name = "sharpen"
+    factor: FloatProperty(name="Factor", default=2.0, min=1.0, soft_max=5.0, description="s > 1")
+
+    def extra(self):
+        return {"s": self.factor}
+
+class MESH_OT_crestline_blur(_LineEdit, bpy.types.Operator):
+    """Blur the selected feature line: Laplacian smoothing of the curvature in its band"""
+
+    bl_idname = "mesh.crestline_blur"
+    bl_label = "Blur Feature Line"
+    op_name = "blur"
+
+class MESH_OT_crestline_erase(_LineEdit, bpy.types.Operator):
+    """Erase the selected feature line: its band's curvature interpolated from the band border"""
+
+    bl_idname = "mesh.crestline_erase"
+    bl_label = "Erase Feature Line"
+    op_name = "erase"
+
+class MESH_OT_crestline_add_feature(bpy.types.Operator):
+    """Make a ridge or valley along a drawn curve: a selected edge path (mesh Edit Mode), another
+    selected Curves object (drawn on the surface) or selected curves of the feature object; the
+    line joins the feature object"""
+
+    bl_idname = "mesh.crestline_add_feature"
+    bl_label = "Add Feature Line"
+    bl_options = {"REGISTER", "UNDO"}
+    kind: EnumProperty(name="Kind", default="ridge", items=[("ridge", "Ridge", ""), ("valley", "Valley", "")])
+    factor: FloatProperty(name="Factor", default=2.0, min=1.0, soft_max=5.0,
+                          description="Strength: curvature across the curve multiplied by about this much")
+    width: FloatProperty(name="Band Width", default=3.0, min=0.5, soft_max=20.0, description="In mean edge lengths")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+    curve_index: IntProperty(name="Curve", default=-1, min=-1,
+                             description="Curve of the feature object; -1: selected curves or another Curves object")
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def _drawn(self, context, mesh_obj, fo):
+        """(points in mesh space (q, 3), curve index in the feature object or None): a selected
+        edge path of the mesh in Edit Mode, another selected Curves object, or a feature curve."""
+        if self.curve_index < 0 and mesh_obj.mode == "EDIT":
+            me = mesh_obj.data
+            sel = np.zeros(len(me.edges), bool)
+            me.edges.foreach_get("select", sel)
+            if sel.any():
+                E = np.empty(len(me.edges) * 2, np.int32)
+                me.edges.foreach_get("vertices", E)
+                order, _ = chain_edges(E.reshape(-1, 2)[sel])
+                return shape_keys.current_shape(mesh_obj)[order], None
+        others = [o for o in context.selected_objects if o.type == "CURVES" and o != fo]
+        if self.curve_index < 0 and others:
+            src = others[0]
+            P = feature_io.point_vectors(src.data)
+            M = np.array(mesh_obj.matrix_world.inverted() @ src.matrix_world)
+            return P @ M[:3, :3].T + M[:3, 3], None
+        (c,) = line_choice(fo, self.curve_index)[:1]
+        pts = feature_io.read_feature_points(fo.data)
+        return pts["position"][pts["curve_of_point"] == c], c
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        prog = Progress(context, self.iterations)
+        try:
+            mesh_obj, fo, V, F = read_bound(context)
+            P, c = self._drawn(context, mesh_obj, fo)
+            res = add_feature(shape_keys.current_shape(mesh_obj), F, P, self.kind, s=self.factor, width=self.width,
+                              max_iterations=self.iterations, progress=prog)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        finally:
+            prog.end()
+        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+        cv = fo.data
+        kind_value = 0 if self.kind == "ridge" else 1
+        if c is None:  # join the drawn curve to the feature object (unbound points: projected when used)
+            cv.add_curves([len(P)])
+            for name in ("position", "crest_rest"):
+                if name in cv.attributes:
+                    Q = feature_io.point_vectors(cv, name)
+                    Q[len(Q) - len(P):] = P
+                    feature_io.set_point_vectors(cv, Q, name)
+            c = len(cv.curves) - 1
+        if "crest_kind" in cv.attributes:
+            kinds = np.empty(len(cv.curves), np.int8)
+            cv.attributes["crest_kind"].data.foreach_get("value", kinds)
+            kinds[c] = kind_value
+            cv.attributes["crest_kind"].data.foreach_set("value", kinds)
+        if "material_index" in cv.attributes:
+            mi = np.empty(len(cv.curves), np.int32)
+            cv.attributes["material_index"].data.foreach_get("value", mi)
+            mi[c] = kind_value
+            cv.attributes["material_index"].data.foreach_set("value", mi)
+        cv.update_tag()
+        report_solve(self, mesh_obj, res, t0, f"Add {self.kind} (curve {c})")
+        return {"FINISHED"}
+
+LINE_OPS = (MESH_OT_crestline_sharpen, MESH_OT_crestline_blur, MESH_OT_crestline_erase)
+classes = (*LINE_OPS, MESH_OT_crestline_add_feature)

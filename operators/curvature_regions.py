@@ -1,0 +1,120 @@
+"""Curvature edits of a region bounded by feature lines, on the engine (core.editing):
+flatten / scale / invert (Zhou et al. 2011, §3.2), with the conflict report and relaxation."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import BoolProperty, FloatProperty, IntProperty
+
+import time
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.editing.regions import edit_region, planarize_enclosing_lines
+from ..core.lines.segmentation import segment_by_lines
+from . import feature_io, mesh_io, region_io, shape_keys
+from .curvature_run import Progress, report_solve
+
+
+class _RegionEdit:
+    bl_options = {"REGISTER", "UNDO"}
+    op_name = ""
+    region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: the selected faces'")
+    iterations: IntProperty(name="Iterations", default=300, min=1, max=2000)
+    soften_conflicts: BoolProperty(
+        name="Soften Conflicting Lines", default=False,
+        description="Relaxation for a reported conflict: hold the conflicting lines softly instead of pinning them")
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def factor_value(self) -> float:
+        return 1.0
+
+    def execute(self, context):
+        t0 = time.perf_counter()
+        prog = Progress(context, self.iterations)
+        try:
+            mesh_obj, fo = feature_io.resolve_objects(context)  # flushes a mesh Edit Mode, selection included
+            me = mesh_obj.data
+            V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
+            flines = feature_io.feature_lines(fo.data)
+            tri_region, poly_region = segment_by_lines(V, polys, flines)
+            if self.region >= 0:
+                wanted = [self.region]
+            else:
+                sel = np.empty(len(me.polygons), bool)
+                me.polygons.foreach_get("select", sel)
+                if not sel.any():
+                    raise CrestlineError("select faces of the region(s) in Edit Mode, or give region")
+                wanted = np.unique(poly_region[sel]).tolist()
+            if max(wanted) > tri_region.max():
+                raise CrestlineError(f"region {max(wanted)} does not exist ({tri_region.max() + 1} regions)")
+            X = shape_keys.current_shape(mesh_obj)
+            planarized = ""
+            if self.op_name == "flatten" and self.planarize:
+                X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
+                if new:
+                    P = feature_io.point_vectors(fo.data)
+                    for i, (m, Q) in new.items():
+                        P[flines[i].point_index[m]] = Q
+                    feature_io.set_point_vectors(fo.data, P)
+                    planarized = (f"; planarized the border ({sum(int(m.sum()) for m, _ in new.values())} line points, "
+                                  f"up to {offset:.2f} h off their plane) and deformed the mesh to follow")
+            line_vertices = [np.unique(ln.edges) for ln in flines]
+            res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
+                              max_iterations=self.iterations, progress=prog, lines=line_vertices)
+            if self.soften_conflicts and res.diagnostics.get("conflicts"):
+                res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
+                                  max_iterations=self.iterations, progress=prog, lines=line_vertices,
+                                  soften=res.diagnostics["relaxation"]["soften"])
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        finally:
+            prog.end()
+        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+        # the labels used, so the panel and Select Feature Region agree with this edit
+        region_io.write_regions(mesh_obj, fo, poly_region)
+        report_solve(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")
+        conflicts = res.diagnostics.get("conflicts") or []
+        if conflicts:
+            names = ", ".join(f"curve {flines[i].index} (pin force {f:.2g})" for i, f in conflicts)
+            self.report({"WARNING"}, f"Conflict: the pinned feature line(s) {names} cannot hold while the region "
+                        "meets its curvature targets; enable 'Soften Conflicting Lines' (redo panel) to relax them, "
+                        "or turn on 'Planarize Lines First'")
+        return {"FINISHED"}
+
+class MESH_OT_crestline_region_flatten(_RegionEdit, bpy.types.Operator):
+    """Flatten a region bounded by feature lines (target curvatures 0)"""
+
+    bl_idname = "mesh.crestline_region_flatten"
+    bl_label = "Flatten Region"
+    op_name = "flatten"
+    planarize: BoolProperty(
+        name="Planarize Lines First", default=True,
+        description="Project the enclosing lines onto their common best-fit plane and deform the mesh to follow "
+                    "before flattening (Zhou et al. 3.2); off: flatten against the lines as they are")
+
+class MESH_OT_crestline_region_scale(_RegionEdit, bpy.types.Operator):
+    """Scale the curvature of a region bounded by feature lines"""
+
+    bl_idname = "mesh.crestline_region_scale"
+    bl_label = "Scale Region Curvature"
+    op_name = "scale"
+    factor: FloatProperty(name="Factor", default=0.5, soft_min=-3.0, soft_max=3.0, description="s != 0")
+
+    def factor_value(self):
+        return self.factor
+
+class MESH_OT_crestline_region_invert(_RegionEdit, bpy.types.Operator):
+    """Turn a convex region concave or back (k' = -k)"""
+
+    bl_idname = "mesh.crestline_region_invert"
+    bl_label = "Invert Region (Convex/Concave)"
+    op_name = "invert"
+
+REGION_OPS = (MESH_OT_crestline_region_flatten, MESH_OT_crestline_region_scale, MESH_OT_crestline_region_invert)
+classes = REGION_OPS

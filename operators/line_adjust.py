@@ -1,0 +1,99 @@
+"""Line adjustments of feature curves (curves.crestline_straighten / _planarize / _circularize /
+_smooth_line), each optionally followed by the deformation and a curvature restore (Zhou et al.
+2011, Fig. 1)."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import BoolProperty, IntProperty
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.lines import adjust
+from . import deform, feature_io, mesh_io
+from .restore import restore_key
+
+
+def _adjust_operator(name: str, label: str, fn, doc: str):
+    class _Op(bpy.types.Operator):
+        __doc__ = doc
+        bl_idname = f"curves.crestline_{name}"
+        bl_label = label
+        bl_options = {"REGISTER", "UNDO"}
+
+        curve_index: IntProperty(name="Curve", default=-1, min=-1,
+                                 description="Curve to adjust; -1: the selected curves")
+        deform_after: BoolProperty(name="Deform", default=True,
+                                   description="Deform the mesh to follow (settings of the Deform panel)")
+        restore_after: BoolProperty(
+            name="Restore Curvature", default=False,
+            description="After the deformation, restore the original curvature around the lines (Zhou et al. Fig. 1: "
+                        "no new spurious features)")
+
+        @classmethod
+        def poll(cls, context):
+            ob = context.active_object
+            return ob is not None and ob.type == "CURVES"
+
+        def execute(self, context):
+            ob = context.active_object
+            cv = ob.data
+            sel = feature_io.selected_curves(cv) if self.curve_index < 0 else np.isin(np.arange(len(cv.curves)),
+                                                                           [self.curve_index])
+            if not sel.any():
+                self.report({"ERROR"}, "Select a curve (any of its points) or give curve_index")
+                return {"CANCELLED"}
+            P = feature_io.point_vectors(cv)
+            offs, cyc = feature_io.curve_offsets(cv), feature_io.curve_cyclic(cv)
+            try:
+                for c in np.nonzero(sel)[0]:  # one iteration per selected curve
+                    sl = slice(offs[c], offs[c + 1])
+                    P[sl] = fn(P[sl], bool(cyc[c]))
+            except CrestlineError as ex:
+                self.report({"ERROR"}, str(ex))
+                return {"CANCELLED"}
+            feature_io.set_point_vectors(cv, P)
+            msg = f"{label}: {int(sel.sum())} curve(s)"
+            if self.deform_after and ob.get("crestline_features"):
+                s = context.scene.crestline
+                try:
+                    res = deform.run(context, cv.surface, ob, {k: getattr(s, k) for k in deform.OPTION_NAMES})
+                except (CrestlineError, mesh_io.MeshInputError) as ex:
+                    self.report({"ERROR"}, f"{msg}; the deformation failed: {ex}")
+                    return {"CANCELLED"}
+                msg += f", mesh deformed (max handle error {res.handle_error:.1e})"
+                if self.restore_after:
+                    try:
+                        V, F, _ = mesh_io.read_bound_mesh(cv.surface, ob)
+                        r = restore_key(cv.surface, ob, V, F)
+                    except (CrestlineError, mesh_io.MeshInputError) as ex:
+                        self.report({"ERROR"}, f"{msg}; Restore Curvature failed: {ex}")
+                        return {"CANCELLED"}
+                    state = "converged" if r.converged else r.message
+                    msg += f", curvature restored ({state}, {r.iterations} iterations)"
+            self.report({"INFO"}, msg)
+            return {"FINISHED"}
+
+    _Op.__name__ = f"CURVES_OT_crestline_{name}"
+    return _Op
+
+CURVES_OT_crestline_straighten = _adjust_operator(
+    "straighten", "Straighten Line", lambda P, closed: adjust.straighten(P, closed=closed),
+    "Move the points of the selected feature curves onto the segment between their ends")
+
+CURVES_OT_crestline_planarize = _adjust_operator(
+    "planarize", "Planarize Line", lambda P, closed: adjust.planarize(P),
+    "Project the points of the selected feature curves onto their best-fit plane")
+
+CURVES_OT_crestline_circularize = _adjust_operator(
+    "circularize", "Circularize Line", lambda P, closed: adjust.circularize(P),
+    "Move the points of the selected feature curves onto their best-fit circle")
+
+CURVES_OT_crestline_smooth_line = _adjust_operator(
+    "smooth_line", "Smooth Line", lambda P, closed: adjust.smooth_line(P, closed=closed),
+    "Smooth the selected feature curves along themselves (ends of open curves fixed)")
+
+ADJUSTMENTS = (CURVES_OT_crestline_straighten, CURVES_OT_crestline_planarize, CURVES_OT_crestline_circularize,
+               CURVES_OT_crestline_smooth_line)
+classes = ADJUSTMENTS

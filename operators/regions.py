@@ -1,0 +1,116 @@
+"""Regions bounded by feature lines: mesh.crestline_segment (face attribute crest_region) and
+mesh.crestline_select_region."""
+
+from __future__ import annotations
+
+import bpy
+from bpy.props import FloatProperty, IntProperty
+
+import numpy as np
+
+from ..core import CrestlineError
+from ..core.lines.segmentation import segment_by_lines
+from . import feature_io, mesh_io, region_io
+
+
+class MESH_OT_crestline_segment(bpy.types.Operator):
+    """Split the mesh's faces into regions bounded by its feature lines (face attribute crest_region)"""
+
+    bl_idname = "mesh.crestline_segment"
+    bl_label = "Segment by Feature Lines"
+    bl_options = {"REGISTER", "UNDO"}
+
+    gap: FloatProperty(name="Close Gaps", default=2.0, min=0.0, soft_max=10.0,
+                       description="Join open line ends to lines within this many mean edge lengths")
+    min_faces: IntProperty(name="Minimum Region", default=10, min=1, soft_max=200,
+                           description="Smaller regions (slivers where lines cross) join a neighbour")
+
+    @classmethod
+    def poll(cls, context):
+        return context.active_object is not None
+
+    def execute(self, context):
+        try:
+            mesh_obj, fo = feature_io.resolve_objects(context)
+            V, _, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
+            _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data), gap=self.gap,
+                                              min_faces=self.min_faces)
+        except (mesh_io.MeshInputError, CrestlineError) as ex:
+            self.report({"ERROR"}, str(ex))
+            return {"CANCELLED"}
+        region_io.write_regions(mesh_obj, fo, poly_region)
+        n = int(poly_region.max()) + 1 if len(poly_region) else 0
+        self.report({"INFO"}, f"{mesh_obj.name}: {n} regions")
+        return {"FINISHED"}
+
+class MESH_OT_crestline_select_region(bpy.types.Operator):
+    """Select the whole region(s) under the selected faces (or the region given by index)"""
+
+    bl_idname = "mesh.crestline_select_region"
+    bl_label = "Select Feature Region"
+    bl_options = {"REGISTER", "UNDO"}
+
+    region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: the selected faces'")
+
+    @classmethod
+    def poll(cls, context):
+        ob = context.active_object
+        return ob is not None and ob.type == "MESH"
+
+    def _chosen_faces(self, ob) -> tuple[np.ndarray, np.ndarray]:
+        """(faces to select (m,) bool, region indices); segments first when the regions are
+        missing or older than the lines. Object Mode."""
+        me = ob.data
+        fo = feature_io.find_feature_object(ob)
+        if fo is not None and not region_io.regions_current(ob, fo):  # no regions yet, or the lines changed
+            V, _, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
+            region_io.write_regions(ob, fo, segment_by_lines(V, polys, feature_io.feature_lines(fo.data))[1])
+            self.report({"INFO"}, "Regions recomputed from the current feature lines")
+        a = me.attributes.get(region_io.REGION_ATTR)
+        if a is None:
+            raise CrestlineError("The mesh has no regions yet: run Segment by Feature Lines first")
+        reg = np.empty(len(me.polygons), np.int32)
+        a.data.foreach_get("value", reg)
+        sel = np.empty(len(me.polygons), bool)
+        me.polygons.foreach_get("select", sel)
+        if self.region < 0 and not sel.any():
+            raise CrestlineError("Select at least one face inside the region(s) first")
+        wanted = np.unique(reg[sel]) if self.region < 0 else np.array([self.region])
+        return np.isin(reg, wanted), wanted
+
+    def execute(self, context):
+        ob = context.active_object
+        was_edit = ob.mode == "EDIT"
+        me = ob.data
+        with mesh_io.outside_edit_mode(ob):
+            try:
+                new, wanted = self._chosen_faces(ob)
+            except (mesh_io.MeshInputError, CrestlineError) as ex:
+                self.report({"ERROR"}, str(ex))
+                return {"CANCELLED"}
+            me.polygons.foreach_set("select", new)
+            lv, tot = mesh_io.read_polygons(me)
+            vsel = np.zeros(len(me.vertices), bool)
+            vsel[lv[np.repeat(new, tot)]] = True
+            me.vertices.foreach_set("select", vsel)
+            me.update()
+        # edges.foreach_set("select") crashes bpy 5.0.1: set the faces in Edit Mode, in face
+        # select mode (regions are sets of faces), and let Blender flush edges and vertices
+        if not was_edit:
+            bpy.ops.object.mode_set(mode="EDIT")
+        context.tool_settings.mesh_select_mode = (False, False, True)
+        import bmesh
+
+        bm = bmesh.from_edit_mesh(me)
+        bm.faces.ensure_lookup_table()
+        for f in bm.faces:  # BMesh has no bulk selection setter
+            f.select_set(bool(new[f.index]))
+        bm.select_flush_mode()
+        bmesh.update_edit_mesh(me)
+        if not was_edit:
+            bpy.ops.object.mode_set(mode="OBJECT")
+        self.report({"INFO"}, f"{int(new.sum())} faces in regions {', '.join(map(str, wanted.tolist()))}")
+        return {"FINISHED"}
+
+
+classes = (MESH_OT_crestline_segment, MESH_OT_crestline_select_region)
