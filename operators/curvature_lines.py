@@ -142,29 +142,10 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
         finally:
             prog.end()
         shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
-        cv = fo.data
-        kind_value = 0 if self.kind == "ridge" else 1
-        if c is None:  # join the drawn curve to the feature object (unbound points: projected when used)
-            cv.add_curves([len(P)])
-            for name in ("position", "crest_rest"):
-                if name in cv.attributes:
-                    Q = feature_io.point_vectors(cv, name)
-                    Q[len(Q) - len(P):] = P
-                    feature_io.set_point_vectors(cv, Q, name)
-            c = len(cv.curves) - 1
-        if "crest_kind" in cv.attributes:
-            kinds = np.empty(len(cv.curves), np.int8)
-            cv.attributes["crest_kind"].data.foreach_get("value", kinds)
-            kinds[c] = kind_value
-            cv.attributes["crest_kind"].data.foreach_set("value", kinds)
-        if "material_index" in cv.attributes:
-            mi = np.empty(len(cv.curves), np.int32)
-            cv.attributes["material_index"].data.foreach_get("value", mi)
-            mi[c] = kind_value
-            cv.attributes["material_index"].data.foreach_set("value", mi)
-        cv.update_tag()
+        c = feature_io.add_or_mark_curve(fo.data, P if c is None else None, c, self.kind)
         report_solve(self, mesh_obj, res, t0, f"Add {self.kind} (curve {c})")
         return {"FINISHED"}
+
 
 LINE_OPS = (MESH_OT_crestline_sharpen, MESH_OT_crestline_blur, MESH_OT_crestline_erase)
 classes = (*LINE_OPS, MESH_OT_crestline_add_feature)

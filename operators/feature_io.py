@@ -207,3 +207,25 @@ def positions_signature(cv: bpy.types.Curves) -> int:
     pos = np.empty(len(cv.points) * 3, dtype=np.float32)
     cv.attributes["position"].data.foreach_get("vector", pos)
     return hash(pos.tobytes())
+
+
+def add_or_mark_curve(cv: bpy.types.Curves, P: np.ndarray | None, c: int | None, kind: str) -> int:
+    """Append the drawn points P as a new curve (unbound: projected when used) unless P is None,
+    then mark curve ``c`` (the new one) as a ridge or valley; returns its index."""
+    if P is not None:
+        cv.add_curves([len(P)])
+        for name in ("position", "crest_rest"):
+            if name in cv.attributes:
+                Q = point_vectors(cv, name)
+                Q[len(Q) - len(P):] = P
+                set_point_vectors(cv, Q, name)
+        c = len(cv.curves) - 1
+    value = KINDS.index(kind)
+    for name, dtype in (("crest_kind", np.int8), ("material_index", np.int32)):
+        if name in cv.attributes:
+            vals = np.empty(len(cv.curves), dtype)
+            cv.attributes[name].data.foreach_get("value", vals)
+            vals[c] = value
+            cv.attributes[name].data.foreach_set("value", vals)
+    cv.update_tag()
+    return c

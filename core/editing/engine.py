@@ -172,20 +172,8 @@ def optimize_curvature(
     h2 = float(np.mean(d01[0] ** 2 + d01[1] ** 2 + d01[2] ** 2))  # mean squared length of edges (x0, x1)
     area = 0.5 * float(np.sqrt(mf[0] ** 2 + mf[1] ** 2 + mf[2] ** 2).sum())
 
-    # the sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
-    near = grow_rings(F, ~pin, 1)
-    keep_f = near[F].any(axis=1)
-    sub, Fs = submesh(F, keep_f, n)
-    Cs = Ps = None
-    if points is not None and points[0].shape[0]:
-        C = sp.csr_matrix(points[0])
-        P = np.asarray(points[1], float).reshape(-1, 3)
-        if C.shape != (len(P), n):
-            raise OptionError(f"points: C is {C.shape}, expected ({len(P)}, {n})")
-        out = np.setdiff1d(np.arange(n), sub)
-        rows = np.unique(C[:, sub].tocoo().row)
-        Cs = C[rows][:, sub]
-        Ps = P[rows] - C[rows][:, out] @ X0[out]
+    near, keep_f, sub, Fs = _active_submesh(F, pin, n)
+    Cs, Ps = _points_on_submesh(points, sub, X0)
     res = _solve(X0[sub], Fs, np.asarray(a, float)[sub], np.asarray(b, float)[sub], (w * near)[sub], pin[sub],
                  np.searchsorted(sub, soft_idx), (Cs, Ps), ref[sub], h2, area, k_pos=k_pos, k_tangent=k_tangent,
                  k_pc=k_pc, k_conf=k_conf, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
@@ -193,9 +181,6 @@ def optimize_curvature(
     Xs, G, pin_s, cached = res.pop("X"), res.pop("G"), pin[sub], res.pop("factor_cached")
     X = X0.copy()
     X[sub] = Xs
-    # quality in the evaluated area (nothing else moved)
-    Nf = face_normals_areas(Xs, Fs)[0]
-    Nref = face_normals_areas(ref[sub], Fs)[0]
     pin_force = np.zeros(n)
     pin_force[sub[pin_s]] = np.linalg.norm(G[pin_s], axis=1)
     diagnostics = {"active_vertices": int((~pin_s).sum()), "evaluated_faces": int(keep_f.sum()),
@@ -205,16 +190,82 @@ def optimize_curvature(
         diagnostics["soft_drift_h"] = float(np.linalg.norm(X[soft_idx] - X0[soft_idx], axis=1).max() / np.sqrt(h2))
     if Cs is not None:
         diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
-    return OptimizeResult(X=X, foldovers=int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0)),
-                          worst_angle_deg=float(_min_angles(Xs, Fs).min()), pin_force=pin_force,
+    foldovers, worst = _quality(Xs, ref[sub], Fs)
+    return OptimizeResult(X=X, foldovers=foldovers, worst_angle_deg=worst, pin_force=pin_force,
                           diagnostics=diagnostics, **res)
+
+
+def _active_submesh(F: np.ndarray, pin: np.ndarray, n: int):
+    """The sub-mesh whose energy can change: faces touching a free vertex or a neighbour of one
+    (a vertex's tensor depends on its one-ring). (near vertices, kept faces, sub vertices, sub F)."""
+    near = grow_rings(F, ~pin, 1)
+    keep_f = near[F].any(axis=1)
+    sub, Fs = submesh(F, keep_f, n)
+    return near, keep_f, sub, Fs
+
+
+def _points_on_submesh(points, sub: np.ndarray, X0: np.ndarray):
+    """Soft surface-point rows (C, P) restricted to the sub-mesh's columns, the fixed part of
+    every row moved to its target; (None, None) without points."""
+    if points is None or not points[0].shape[0]:
+        return None, None
+    n = len(X0)
+    C = sp.csr_matrix(points[0])
+    P = np.asarray(points[1], float).reshape(-1, 3)
+    if C.shape != (len(P), n):
+        raise OptionError(f"points: C is {C.shape}, expected ({len(P)}, {n})")
+    out = np.setdiff1d(np.arange(n), sub)
+    rows = np.unique(C[:, sub].tocoo().row)
+    return C[rows][:, sub], P[rows] - C[rows][:, out] @ X0[out]
+
+
+def _quality(X: np.ndarray, ref: np.ndarray, F: np.ndarray) -> tuple[int, float]:
+    """(triangles whose normal turned against the reference's, smallest corner angle in degrees)."""
+    Nf = face_normals_areas(X, F)[0]
+    Nref = face_normals_areas(ref, F)[0]
+    return int(np.sum(np.einsum("ij,ij->i", Nf, Nref) < 0)), float(_min_angles(X, F).min())
 
 
 def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tangent, k_pc, k_conf,
            max_iterations, tol, window, memory, smooth, progress, cache) -> dict:
     """L-BFGS on one (sub-)mesh; h2 and area are the whole mesh's normalisation."""
-    n = len(X0)
     free = np.nonzero(~pin)[0]
+    T = _terms(X0, F, a, b, w, soft_idx, points, ref, h2, area, k_pos=k_pos, k_tangent=k_tangent, k_pc=k_pc,
+               k_conf=k_conf, smooth=smooth)
+    pre, cached, fac = _initial_hessian(T, free, cache)
+    res = _lbfgs(T, free, pre, max_iterations=max_iterations, tol=tol, window=window, memory=memory,
+                 progress=progress)
+    return dict(res, factor_seconds=fac, factor_cached=cached)
+
+
+@dataclass
+class _Terms:
+    """The energy's pieces on one (sub-)mesh: topology, reference operators, soft-term weights."""
+
+    X0: np.ndarray
+    F: np.ndarray
+    ref: np.ndarray
+    topo: CurvatureTopology
+    a: np.ndarray
+    b: np.ndarray
+    w: np.ndarray
+    h2: float
+    k_pc: float
+    k_conf: float
+    smooth: bool
+    Lr: sp.csr_matrix | None  # cotangent Laplacian of the reference (conformal term)
+    Mv: np.ndarray  # lumped vertex areas of the reference
+    soft_w: np.ndarray | None  # soft positional weights per vertex
+    Cp: sp.csr_matrix | None  # soft surface-point rows, their targets and weights
+    Pp: np.ndarray | None
+    wp: np.ndarray | None
+    tan_w: np.ndarray | None  # tangential anchor weights and the start normals
+    N0: np.ndarray | None
+
+
+def _terms(X0, F, a, b, w, soft_idx, points, ref, h2, area, *, k_pos, k_tangent, k_pc, k_conf, smooth) -> _Terms:
+    """Reference operators and the weights of the soft terms (normalised by A h^2, eq. 6)."""
+    n = len(X0)
     topo = CurvatureTopology.build(F, n)
     Lr = cotangent_laplacian(ref, F) if k_conf > 0 else None
     mref = face_cross(np.ascontiguousarray(ref.T), topo.corners)[0]
@@ -232,59 +283,67 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
         m0 = face_cross(np.ascontiguousarray(X0.T), topo.corners)[0]
         N0 = np.stack([np.bincount(F.ravel(), np.repeat(m0[c], 3), n) for c in range(3)], 1)
         N0 /= np.maximum(np.linalg.norm(N0, axis=1, keepdims=True), 1e-300)
+    return _Terms(X0=X0, F=F, ref=ref, topo=topo, a=a, b=b, w=w, h2=h2, k_pc=k_pc, k_conf=k_conf, smooth=smooth,
+                  Lr=Lr, Mv=Mv, soft_w=soft_w, Cp=Cp, Pp=Pp, wp=wp, tan_w=tan_w, N0=N0)
 
-    def energy(X, m_prev):
-        """(E, G, face cross products), or None when a triangle flips against m_prev."""
-        Xt = np.ascontiguousarray(X.T)
-        fc = face_cross(Xt, topo.corners)
-        m = fc[0]
-        if m_prev is not None and np.any(m[0] * m_prev[0] + m[1] * m_prev[1] + m[2] * m_prev[2] <= 0):
-            return None
-        gm_extra = None
-        E = G = 0.0
-        if k_conf > 0:
-            # E_conf = E_D - A': Dirichlet energy against the reference minus the deformed area
-            LX = Lr @ X
-            mlen = np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2)
-            E = k_conf * (0.5 * float(np.sum(X * LX)) - 0.5 * float(mlen.sum())) / h2
-            G = (k_conf / h2) * LX
-            gm_extra = (-0.5 * k_conf / (h2 * k_pc if k_pc > 0 else h2)) * m / np.maximum(mlen, 1e-300)
-        if k_pc > 0:
-            Epc, Gpc = curvature_energy(Xt, topo, a, b, w, smooth=smooth, face_cross_t=fc, extra_face_grad=gm_extra,
-                                        transposed=True)
-            E, G = E + k_pc * Epc, G + k_pc * Gpc.T
-        elif gm_extra is not None:
-            Gc = np.zeros_like(Xt)
-            scatter_face_cross_grad(Gc, topo, fc[1], fc[2], gm_extra)
-            G = G + Gc.T
-        if soft_w is not None:
-            dX = X - X0
-            E += float(np.sum(soft_w[:, None] * dX * dX))
-            G = G + 2.0 * soft_w[:, None] * dX
-        if tan_w is not None:
-            dX = X - X0
-            dT = dX - np.sum(dX * N0, axis=1, keepdims=True) * N0
-            E += float(np.sum(tan_w[:, None] * dT * dT))
-            G = G + 2.0 * tan_w[:, None] * dT
-        if Cp is not None:
-            R = Cp @ X - Pp
-            E += float(np.sum(wp[:, None] * R * R))
-            G = G + 2.0 * (Cp.T @ (wp[:, None] * R))
-        return E, G, m
 
-    # L-BFGS initial Hessian B on the free vertices, factorised once
+def _energy(T: _Terms, X: np.ndarray, m_prev):
+    """(E, G, face cross products) at X, or None when a triangle flips against m_prev."""
+    k_conf, k_pc, h2 = T.k_conf, T.k_pc, T.h2
+    Xt = np.ascontiguousarray(X.T)
+    fc = face_cross(Xt, T.topo.corners)
+    m = fc[0]
+    if m_prev is not None and np.any(m[0] * m_prev[0] + m[1] * m_prev[1] + m[2] * m_prev[2] <= 0):
+        return None
+    gm_extra = None
+    E = G = 0.0
+    if k_conf > 0:
+        # E_conf = E_D - A': Dirichlet energy against the reference minus the deformed area
+        LX = T.Lr @ X
+        mlen = np.sqrt(m[0] ** 2 + m[1] ** 2 + m[2] ** 2)
+        E = k_conf * (0.5 * float(np.sum(X * LX)) - 0.5 * float(mlen.sum())) / h2
+        G = (k_conf / h2) * LX
+        gm_extra = (-0.5 * k_conf / (h2 * k_pc if k_pc > 0 else h2)) * m / np.maximum(mlen, 1e-300)
+    if k_pc > 0:
+        Epc, Gpc = curvature_energy(Xt, T.topo, T.a, T.b, T.w, smooth=T.smooth, face_cross_t=fc,
+                                    extra_face_grad=gm_extra, transposed=True)
+        E, G = E + k_pc * Epc, G + k_pc * Gpc.T
+    elif gm_extra is not None:
+        Gc = np.zeros_like(Xt)
+        scatter_face_cross_grad(Gc, T.topo, fc[1], fc[2], gm_extra)
+        G = G + Gc.T
+    if T.soft_w is not None:
+        dX = X - T.X0
+        E += float(np.sum(T.soft_w[:, None] * dX * dX))
+        G = G + 2.0 * T.soft_w[:, None] * dX
+    if T.tan_w is not None:
+        dX = X - T.X0
+        dT = dX - np.sum(dX * T.N0, axis=1, keepdims=True) * T.N0
+        E += float(np.sum(T.tan_w[:, None] * dT * dT))
+        G = G + 2.0 * T.tan_w[:, None] * dT
+    if T.Cp is not None:
+        R = T.Cp @ X - T.Pp
+        E += float(np.sum(T.wp[:, None] * R * R))
+        G = G + 2.0 * (T.Cp.T @ (T.wp[:, None] * R))
+    return E, G, m
+
+
+def _initial_hessian(T: _Terms, free: np.ndarray, cache: FactorCache | None):
+    """(factorised B on the free vertices, whether it came from the cache, seconds), with
+    B = k_pc L M^-1 L + PRECOND_CONF k_conf L / h^2 + mass + the soft terms' Hessians."""
     t = time.perf_counter()
-    Lp = Lr if Lr is not None else cotangent_laplacian(ref, F)
+    k_pc, k_conf, h2, Mv, Lr = T.k_pc, T.k_conf, T.h2, T.Mv, T.Lr
+    Lp = Lr if Lr is not None else cotangent_laplacian(T.ref, T.F)
     B = k_pc * (Lp @ sp.diags(1.0 / np.maximum(Mv, 1e-300)) @ Lp) + sp.diags(1e-6 * (k_pc + k_conf) * Mv / h2**2)
     if k_conf > 0:
         B = B + PRECOND_CONF * (k_conf / h2) * Lr
-    diag = np.zeros(n)
-    for extra in (soft_w, tan_w):
+    diag = np.zeros(len(Mv))
+    for extra in (T.soft_w, T.tan_w):
         if extra is not None:
             diag += 2.0 * extra
     B = B + sp.diags(diag)
-    if Cp is not None:
-        B = B + 2.0 * (Cp.T @ sp.diags(wp) @ Cp)
+    if T.Cp is not None:
+        B = B + 2.0 * (T.Cp.T @ sp.diags(T.wp) @ T.Cp)
     Bff = sp.csr_matrix(B)[free][:, free].tocsr()
 
     def factorise():
@@ -296,10 +355,46 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     hits = cache.hits if cache is not None else 0
     pre = factorise() if cache is None else cache.get(array_key(Bff.indptr, Bff.indices, Bff.data), factorise)
     cached = cache is not None and cache.hits > hits
-    fac = time.perf_counter() - t
+    return pre, cached, time.perf_counter() - t
 
+
+def _two_loop(g, pg, S, Yh, PY, rho, gamma, tmp) -> np.ndarray:
+    """The L-BFGS direction -H g by the two-loop recursion with H0 = gamma B^-1, applied as
+    B^-1 (g - sum a_i y_i) from the stored B^-1 g and B^-1 y (no back-substitution here)."""
+    alphas = []
+    pq = pg.copy()
+    qv = g.copy()
+    for s_, y_, py_, r_ in zip(reversed(S), reversed(Yh), reversed(PY), reversed(rho), strict=True):
+        al = r_ * _vdot(s_, qv)
+        alphas.append(al)
+        _axpy(-al, y_, qv, tmp)
+        _axpy(-al, py_, pq, tmp)
+    r = gamma * pq
+    for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
+        _axpy(al - r_ * _vdot(y_, r), s_, r, tmp)
+    return -r
+
+
+def _line_search(T: _Terms, X, free, d, E, slope, m):
+    """Backtracking Armijo search (c = 1e-4, halving, 30 tries) that rejects any step folding a
+    triangle: (step, new shape, (E, G, m) or None when no step was accepted)."""
+    step = 1.0
+    for _ in range(30):
+        Xn = X.copy()
+        Xn[free] += step * d
+        out = _energy(T, Xn, m)
+        if out is not None and np.isfinite(out[0]) and out[0] <= E + 1e-4 * step * slope:
+            return step, Xn, out
+        step *= 0.5
+    return step, None, None
+
+
+def _lbfgs(T: _Terms, free: np.ndarray, pre, *, max_iterations, tol, window, memory, progress) -> dict:
+    """L-BFGS (Nocedal & Wright, Alg. 7.4) with H0 = gamma B^-1 and a fold-over-rejecting Armijo
+    line search, from T.X0 over the ``free`` vertices."""
+    X0 = T.X0
     X = X0.copy()
-    E, G, m = energy(X, None)
+    E, G, m = _energy(T, X, None)
     g = G[free]
     tmp = np.empty_like(g)
     pg = pre.solve(g)  # B^-1 g: with B^-1 y = B^-1 g' - B^-1 g stored, one solve per iteration
@@ -311,34 +406,13 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     msg = ""
     it = 0
     for it in range(1, max_iterations + 1):
-        # two-loop recursion with H0 = gamma B^-1, applied as B^-1 (g - sum a_i y_i)
-        alphas = []
-        pq = pg.copy()
-        qv = g.copy()
-        for s_, y_, py_, r_ in zip(reversed(S), reversed(Yh), reversed(PY), reversed(rho), strict=True):
-            al = r_ * _vdot(s_, qv)
-            alphas.append(al)
-            _axpy(-al, y_, qv, tmp)
-            _axpy(-al, py_, pq, tmp)
-        r = gamma * pq
-        for (s_, y_, r_), al in zip(zip(S, Yh, rho, strict=True), reversed(alphas), strict=True):
-            _axpy(al - r_ * _vdot(y_, r), s_, r, tmp)
-        d = -r
+        d = _two_loop(g, pg, S, Yh, PY, rho, gamma, tmp)
         slope = _vdot(g, d)
         if slope >= 0:  # not a descent direction: restart from the preconditioned gradient
             S, Yh, PY, rho = [], [], [], []
             d = -gamma * pg
             slope = _vdot(g, d)
-        step = 1.0
-        found = None
-        for _ in range(30):
-            Xn = X.copy()
-            Xn[free] += step * d
-            out = energy(Xn, m)
-            if out is not None and np.isfinite(out[0]) and out[0] <= E + 1e-4 * step * slope:
-                found = out
-                break
-            step *= 0.5
+        step, Xn, found = _line_search(T, X, free, d, E, slope, m)
         if found is None:
             msg = "stalled: the line search found no decrease without folding a triangle"
             break
@@ -374,4 +448,4 @@ def _solve(X0, F, a, b, w, pin, soft_idx, points, ref, h2, area, *, k_pos, k_tan
     else:
         msg = f"stopped after {max_iterations} iterations"
     return dict(X=X, G=G, converged=converged, cancelled=cancelled, iterations=it, energies=energies, times=times,
-                factor_seconds=fac, message=msg, factor_cached=cached)
+                message=msg)

@@ -94,6 +94,35 @@ def _umbrella_shrink(mesh: TriMesh, X: np.ndarray, L: sp.csr_matrix, fixed: np.n
     return X
 
 
+def _check_options(method: str, omega: float, lam: float, epsilon: float, iterations: int, solver: str) -> str:
+    """Refuse invalid options; returns the solver that "auto" stands for."""
+    if method not in SMOOTH_METHODS:
+        raise OptionError(f"method must be one of {', '.join(SMOOTH_METHODS)}, not {method!r}")
+    if not 0.0 <= lam <= 1.0:
+        raise OptionError(f"lambda = {lam} must be in [0, 1]")
+    if omega < 0 or epsilon < 0 or iterations < 1:
+        raise OptionError("omega and epsilon must be >= 0 and iterations >= 1")
+    if solver not in ("auto", "direct", "cg"):
+        raise OptionError(f"solver must be auto, direct or cg, not {solver!r}")
+    if solver == "auto":
+        solver = "cg" if epsilon >= 0.25 else "direct"
+    return solver
+
+
+def _line_weights(n, idx, w, point_line, omega, lam, line_omega, line_lambda, use_lines):
+    """(omega per line point (p,), lambda per vertex (n,)): the global values overridden per line
+    where ``line_omega`` / ``line_lambda`` are not NaN."""
+    om = np.full(len(idx), float(omega))
+    if line_omega is not None:
+        lo = np.asarray(line_omega, float)[point_line]
+        om = np.where(np.isnan(lo), om, lo)
+    lla = None
+    if line_lambda is not None:
+        lla = np.where(np.isnan(np.asarray(line_lambda, float)), lam, np.asarray(line_lambda, float))
+    lv = _line_vertex_lambda(n, idx, w, point_line, lla, lam) if use_lines else np.full(n, float(lam))
+    return om, lv
+
+
 def smooth_keeping_lines(
     vertices,
     faces,
@@ -133,16 +162,7 @@ def smooth_keeping_lines(
         (4 + max omega^2 + eps^2) / eps^2 and CG needs a few dozen matrix products, no
         factorisation; direct otherwise (eps = 0, the paper's system, is ill-conditioned).
     """
-    if method not in SMOOTH_METHODS:
-        raise OptionError(f"method must be one of {', '.join(SMOOTH_METHODS)}, not {method!r}")
-    if not 0.0 <= lam <= 1.0:
-        raise OptionError(f"lambda = {lam} must be in [0, 1]")
-    if omega < 0 or epsilon < 0 or iterations < 1:
-        raise OptionError("omega and epsilon must be >= 0 and iterations >= 1")
-    if solver not in ("auto", "direct", "cg"):
-        raise OptionError(f"solver must be auto, direct or cg, not {solver!r}")
-    if solver == "auto":
-        solver = "cg" if epsilon >= 0.25 else "direct"
+    solver = _check_options(method, omega, lam, epsilon, iterations, solver)
     cache = DEFAULT_CACHE if cache is None else cache
     mesh = prepare_mesh(vertices, faces)
     V0 = mesh.V
@@ -158,14 +178,7 @@ def smooth_keeping_lines(
         X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)
         return SmoothResult(X, False, "explicit", 0.0, time.perf_counter() - t0, iterations)
     use_lines = method == "ridge" and len(idx) > 0 and omega > 0
-    om = np.full(len(idx), float(omega))
-    if line_omega is not None:
-        lo = np.asarray(line_omega, float)[point_line]
-        om = np.where(np.isnan(lo), om, lo)
-    lla = None
-    if line_lambda is not None:
-        lla = np.where(np.isnan(np.asarray(line_lambda, float)), lam, np.asarray(line_lambda, float))
-    lv = _line_vertex_lambda(n, idx, w, point_line, lla, lam) if use_lines else np.full(n, float(lam))
+    om, lv = _line_weights(n, idx, w, point_line, omega, lam, line_omega, line_lambda, use_lines)
     key = array_key("smooth", solver, V0, mesh.F, idx if use_lines else 0, w if use_lines else 0,
                     om if use_lines else 0, epsilon)
     built = []
