@@ -3,6 +3,12 @@
 __all__ = [
     "CrestlineError",
     "OptionError",
+    "InputError",
+    "EmptyInputError",
+    "IndexRangeError",
+    "NonFiniteError",
+    "FeatureDataError",
+    "NoLinesError",
     "MeshError",
     "NonManifoldError",
     "DegenerateFaceError",
@@ -17,6 +23,30 @@ class CrestlineError(Exception):
 
 class OptionError(CrestlineError, ValueError):
     """An option is out of its valid range."""
+
+
+class InputError(CrestlineError, ValueError):
+    """An array argument has the wrong shape, dtype or values; the message names it and the fix."""
+
+
+class EmptyInputError(InputError):
+    """An input that must have entries has none."""
+
+
+class IndexRangeError(InputError):
+    """Indices point outside the array they index."""
+
+
+class NonFiniteError(InputError):
+    """NaN or infinite values where positions or parameters are needed."""
+
+
+class FeatureDataError(CrestlineError):
+    """The feature lines' stored data is missing, of the wrong type or out of range."""
+
+
+class NoLinesError(CrestlineError):
+    """The operation needs feature lines and there are none."""
 
 
 class MeshError(CrestlineError):

@@ -1,9 +1,13 @@
 """Constraints from (edited) feature curves: which points are handles, anchors or free.
 
 Input is what the feature object stores per point: the current position, ``crest_rest``,
-``crest_edge`` (a, b) and ``crest_t``, plus the curve each point belongs to. A point whose
-edge is not a mesh edge (a == b, e.g. drawn or subdivided in Edit Mode) is projected onto the
-rest surface and bound to that triangle with barycentric weights.
+``crest_edge`` (a, b) and ``crest_t``, plus the curve each point belongs to. A point is bound
+only when ``binding.valid_bindings`` trusts its binding (a mesh edge, 0 <= t <= 1, the bound
+point at its rest position). Every other point (drawn, subdivided, extruded or hand-edited in
+Edit Mode) is projected onto the rest surface and bound to that triangle with barycentric
+weights: from its rest position when that lies on the surface (within ``REST_ON_SURFACE`` h;
+the point then moves the surface by its displacement, like a bound one), else from where it
+is (a drawn point pulls the surface to itself).
 """
 
 from __future__ import annotations
@@ -14,9 +18,12 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import CrestlineError
-from ..lines.binding import bind_to_surface, edge_rows
+from ..lines.binding import bind_to_surface, edge_rows, valid_bindings
+from ..validation import as_indices, as_points
 
-__all__ = ["CurveConstraints", "constraints_from_curves"]
+__all__ = ["CurveConstraints", "constraints_from_curves", "REST_ON_SURFACE"]
+
+REST_ON_SURFACE = 1.0  # h: an unbound point's rest this close to the surface is projected from there
 
 
 @dataclass
@@ -27,6 +34,8 @@ class CurveConstraints:
     moved: np.ndarray  # (p,) bool: handle (moved) vs anchor
     fixed: np.ndarray  # (f,) vertex indices pinned at rest
     n_projected: int = 0
+    n_moved: int = 0  # moved points before dropping rows that touch only pinned vertices
+    projected: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (p_input,) per input point
     warnings: list[str] = field(default_factory=list)
 
 
@@ -51,19 +60,27 @@ def constraints_from_curves(
     vertices within that distance of a moved point are free; the rest are pinned.
     """
     n = len(V)
-    position = np.asarray(position, float).reshape(-1, 3)
-    rest = np.asarray(rest, float).reshape(-1, 3)
-    edges = np.asarray(edges, np.int64).reshape(-1, 2)
+    position = as_points(position, "curve point positions")
+    p = len(position)
+    rest = as_points(rest, "curve point rest positions", p)
+    edges = np.asarray(edges).reshape(-1, 2).astype(np.int64) if p else np.zeros((0, 2), np.int64)
+    if len(edges) != p:
+        raise CrestlineError(f"curve point edges: expected {p} rows, got {len(edges)}")
     t = np.asarray(t, float).ravel()
+    if len(t) != p:
+        raise CrestlineError(f"curve point t: expected {p} values, got {len(t)}")
+    curve_of_point = as_indices(curve_of_point, 2**62, "curve_of_point")  # labels: integral, >= 0
+    if len(curve_of_point) != p:
+        raise CrestlineError(f"curve_of_point: expected {p} values, got {len(curve_of_point)}")
+    if p and (edges.max() >= n or edges.min() < 0):
+        bad = int(np.sum((edges >= n).any(axis=1) | (edges < 0).any(axis=1)))
+        raise CrestlineError(f"{bad} curve points reference vertices the mesh does not have (it has {n}): the mesh "
+                             "was edited after extraction; run Extract Feature Lines again")
     warnings: list[str] = []
-    if len(position) and (edges.max(initial=0) >= n or edges.min(initial=0) < 0):
-        raise CrestlineError("curve points reference vertices the mesh does not have: the mesh was edited "
-                             "after extraction; run Extract Feature Lines again")
-    bound = edges[:, 0] != edges[:, 1]
+    bound = valid_bindings(V, F, edges, t, rest, h=h)
     moved = np.linalg.norm(position - rest, axis=1) > moved_tol * h
-    moved[~bound] = True  # new points pull the surface to where they are drawn
-    idx = np.zeros((len(position), 3), np.int64)
-    w = np.zeros((len(position), 3))
+    idx = np.zeros((p, 3), np.int64)
+    w = np.zeros((p, 3))
     ei, ew = edge_rows(edges[bound], t[bound])
     idx[bound, :2], w[bound, :2] = ei, ew
     idx[bound, 2] = ei[:, 0]
@@ -74,19 +91,15 @@ def constraints_from_curves(
     targets[bound] = ew[:, :1] * V[ei[:, 0]] + ew[:, 1:] * V[ei[:, 1]] + (position[bound] - rest[bound])
     nproj = int((~bound).sum())
     if nproj:
-        _, fv, bary, dist = bind_to_surface(V, F, position[~bound])
-        idx[~bound], w[~bound] = fv, bary
-        warnings.append(f"{nproj} curve points had no mesh binding and were projected onto the surface "
-                        f"(farthest {dist.max() / h:.1f} h away)")
-    keep = np.ones(len(position), dtype=bool)
-    curve_of_point = np.asarray(curve_of_point, np.int64).ravel()
-    if free_unmoved_lines and len(position):
+        _project_unbound(V, F, position, rest, ~bound, h, idx, w, targets, moved, warnings)
+    keep = np.ones(p, dtype=bool)
+    if free_unmoved_lines and p:
         moved_curve = np.zeros(curve_of_point.max() + 1, dtype=bool)
         moved_curve[curve_of_point[moved]] = True
         keep &= moved_curve[curve_of_point]
     fixed = np.zeros(n, dtype=bool)
     if anchors is not None and len(anchors):
-        fixed[np.asarray(anchors, np.int64)] = True
+        fixed[as_indices(anchors, n, "anchor vertices")] = True
     if roi_distance > 0 and np.any(moved):
         centres = np.concatenate([position[moved], rest[moved]])
         d, _ = cKDTree(centres).query(V, distance_upper_bound=roi_distance * h)
@@ -95,4 +108,27 @@ def constraints_from_curves(
     touches_free = np.any(~fixed[idx] & (w != 0), axis=1)
     keep &= touches_free
     return CurveConstraints(idx=idx[keep], w=w[keep], targets=targets[keep], moved=moved[keep],
-                            fixed=np.nonzero(fixed)[0], n_projected=nproj, warnings=warnings)
+                            fixed=np.nonzero(fixed)[0], n_projected=nproj, n_moved=int(moved.sum()),
+                            projected=~bound, warnings=warnings)
+
+
+def _project_unbound(V, F, position, rest, unbound, h, idx, w, targets, moved, warnings) -> None:
+    """Bind the ``unbound`` points to the triangles they project onto (in place): from the rest
+    position when it lies on the surface, else from the current position (then they pull the
+    surface to themselves and count as moved)."""
+    ui = np.flatnonzero(unbound)
+    _, fr, br, dr = bind_to_surface(V, F, rest[ui])
+    on = np.isfinite(dr) & (dr <= REST_ON_SURFACE * h)
+    idx[ui[on]], w[ui[on]] = fr[on], br[on]
+    S = np.einsum("ij,ijk->ik", br[on], V[fr[on]])
+    targets[ui[on]] = S + (position[ui[on]] - rest[ui[on]])
+    far = ui[~on]
+    dist = dr[on]
+    if len(far):
+        _, fp, bp, dp = bind_to_surface(V, F, position[far])
+        idx[far], w[far] = fp, bp
+        targets[far] = position[far]
+        moved[far] = True  # drawn points pull the surface to where they are
+        dist = np.concatenate([dist, dp])
+    warnings.append(f"{len(ui)} curve points had no valid mesh binding (drawn, subdivided or edited in Edit Mode) "
+                    f"and were projected onto the surface (farthest {dist.max() / h:.1f} h away)")

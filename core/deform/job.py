@@ -11,9 +11,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import CrestlineError, OptionError
+from ..errors import CrestlineError, NoLinesError, OptionError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache
 from ..linalg.solvers import array_key
+from ..mesh.cleaning import SolverMesh, solver_mesh
+from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
 from .deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
 
@@ -23,6 +25,18 @@ METHODS = ("arap", "laplacian_cotan", "laplacian_uniform")
 
 
 _H_CACHE: dict[str, float] = {}
+_MESH_CACHE: dict[str, SolverMesh] = {}
+
+
+def _solver_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> SolverMesh:
+    """core.mesh.solver_mesh, memoised per mesh key (the live preview solves the same mesh often)."""
+    sm = _MESH_CACHE.get(mesh_key)
+    if sm is None:
+        sm = solver_mesh(V, F, "the deformation")
+        if len(_MESH_CACHE) > 4:
+            _MESH_CACHE.clear()
+        _MESH_CACHE[mesh_key] = sm
+    return sm
 
 
 def _mean_edge_length(mesh_key: str, V: np.ndarray, F: np.ndarray) -> float:
@@ -74,6 +88,7 @@ class DeformResult:
     iterations: int = 0
     h: float = 0.0  # mean edge length of the rest mesh
     warnings: list[str] = field(default_factory=list)
+    n_projected: int = 0  # curve points without a valid binding, projected onto the surface
 
 
 def deform_to_curves(
@@ -109,19 +124,37 @@ def deform_to_curves(
     """
     if method not in METHODS:
         raise OptionError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
+    if omega <= 0 or iterations < 1:
+        raise OptionError(f"handle weight must be > 0 and iterations >= 1 (got {omega}, {iterations})")
     t0 = time.perf_counter()
     cache = DEFAULT_CACHE if cache is None else cache
-    V = np.asarray(V, float)
-    F = np.asarray(F, np.int64)
-    mesh_key = array_key(topology or F, V)
+    V = as_vertices(V)
+    F_in = as_triangles(F, len(V))
+    mesh_key = array_key(topology or F_in, V)
+    sm = _solver_mesh(mesh_key, V, F_in)
+    F, loose, warnings = sm.F, sm.loose, list(sm.warnings)
     h = _mean_edge_length(mesh_key, V, F)
+    if X0 is not None:
+        X0 = as_points(X0, "start shape X0", len(V))
+    if anchors is not None:
+        anchors = as_indices(anchors, len(V), "anchor vertices")
     if roi_regions:
-        anchors = _outside_touched_regions(V, F, position, rest, edges, curve_of_point, h, anchors)
+        anchors = _outside_touched_regions(V, F_in, position, rest, edges, curve_of_point, h, anchors)
+    if loose.any():
+        anchors = np.union1d(np.zeros(0, np.int64) if anchors is None else anchors, np.flatnonzero(loose))
+    if len(np.asarray(position).reshape(-1)) == 0:
+        raise NoLinesError("there are no feature curve points: extract feature lines (or draw curves) first")
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
                                  free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance)
-    if require_moved and not np.any(cc.moved):
+    if require_moved and cc.n_moved == 0:
         raise CrestlineError("no feature curve point has moved: move, rotate or scale some curve points "
                              "in the feature object's Edit Mode first")
+    movable = ~loose
+    movable[cc.fixed] = False
+    if not movable.any():
+        raise CrestlineError(f"every vertex is pinned ({'anchor group' if anchors is not None else 'anchors'}, "
+                             "region of interest or touched regions): nothing can move; empty the anchor group "
+                             "or widen the region of interest")
     if len(cc.idx) == 0 and len(cc.fixed) == 0:
         raise CrestlineError("nothing constrains the mesh: no bound curve points and no anchors")
     key = array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed)
@@ -145,5 +178,6 @@ def deform_to_curves(
     return DeformResult(
         X=X, handle_error=float(err[cc.moved].max(initial=0.0)), anchor_error=float(err[~cc.moved].max(initial=0.0)),
         n_handles=int(cc.moved.sum()), n_anchors=int((~cc.moved).sum()), factorised=bool(built),
-        backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, h=h, warnings=cc.warnings,
+        backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, h=h,
+        warnings=warnings + cc.warnings, n_projected=cc.n_projected,
     )

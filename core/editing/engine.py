@@ -36,7 +36,9 @@ from ..errors import OptionError, SolverError
 from ..linalg.cache import FactorCache
 from ..linalg.solvers import SPDSolver, array_key
 from ..mesh import face_normals_areas, grow_rings, submesh
+from ..mesh.cleaning import solver_mesh
 from ..mesh.laplacian import cotangent_laplacian
+from ..validation import as_indices, as_per_vertex, as_points
 from .tensor import (
     CurvatureTopology,
     curvature_energy,
@@ -65,18 +67,19 @@ class OptimizeResult:
     factor_seconds: float
     message: str = ""
     diagnostics: dict = field(default_factory=dict)
+    warnings: list[str] = field(default_factory=list)  # input repairs (degenerate, re-oriented, loose)
 
 
 def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(k1, k2) of the tensor estimator on X: the baseline every target is derived from.
 
     ``where`` (n,) bool: only these vertices are needed (their one-rings are evaluated; the
-    other entries are 0)."""
-    X = np.asarray(X, float)
-    F = np.asarray(F, np.int64)
+    other entries are 0; so are those of vertices in no usable triangle)."""
+    sm = solver_mesh(X, F, "the curvature targets")
+    X, F = sm.X, sm.F
     if where is None:
         k1, k2, _ = tensor_curvatures(X, CurvatureTopology.build(F, len(X)))
-        return k1, k2
+        return np.where(sm.loose, 0.0, k1), np.where(sm.loose, 0.0, k2)
     where = np.asarray(where, bool)
     sub, Fs = submesh(F, where[F].any(axis=1), len(X))
     j1, j2, _ = tensor_curvatures(X[sub], CurvatureTopology.build(Fs, len(sub)))
@@ -152,19 +155,18 @@ def optimize_curvature(
     factorised initial Hessian keyed by its entries, so re-running an edit with other targets
     (a redo-panel tweak) skips the factorisation; None disables it.
     """
-    X0 = np.asarray(X0, float)
-    F = np.asarray(F, np.int64)
+    sm = solver_mesh(X0, F, "the curvature solve")
+    X0, F = sm.X, sm.F
     n = len(X0)
     if k_pc < 0 or k_conf < 0 or k_tangent < 0 or k_pos < 0:
         raise OptionError("energy weights must be >= 0")
-    w = np.ones(n) if weight is None else np.asarray(weight, float)
-    ref = X0 if reference is None else np.asarray(reference, float)
-    if ref.shape != X0.shape or w.shape != (n,) or np.shape(a) != (n,) or np.shape(b) != (n,):
-        raise OptionError("reference, weight and targets must have one row per vertex")
-    pin = np.zeros(n, dtype=bool)
+    w = np.ones(n) if weight is None else as_per_vertex(weight, n, "weight")
+    ref = X0 if reference is None else as_points(reference, "reference shape", n)
+    a, b = as_per_vertex(a, n, "target k1"), as_per_vertex(b, n, "target k2")
+    pin = sm.loose.copy()  # vertices in no usable triangle never move
     if pinned is not None:
-        pin[np.asarray(pinned, np.int64)] = True
-    soft_idx = np.zeros(0, np.int64) if soft is None else np.unique(np.asarray(soft, np.int64))
+        pin[as_indices(pinned, n, "pinned vertices")] = True
+    soft_idx = np.zeros(0, np.int64) if soft is None else np.unique(as_indices(soft, n, "soft vertices"))
     pin[soft_idx] = False
     if pin.all():
         raise OptionError("every vertex is pinned: nothing to optimise")
@@ -192,7 +194,7 @@ def optimize_curvature(
         diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
     foldovers, worst = _quality(Xs, ref[sub], Fs)
     return OptimizeResult(X=X, foldovers=foldovers, worst_angle_deg=worst, pin_force=pin_force,
-                          diagnostics=diagnostics, **res)
+                          diagnostics=diagnostics, warnings=list(sm.warnings), **res)
 
 
 def _active_submesh(F: np.ndarray, pin: np.ndarray, n: int):

@@ -17,8 +17,10 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from scipy.spatial import cKDTree
 
-from ..errors import CrestlineError, OptionError
+from ..errors import CrestlineError, NoLinesError, OptionError
 from ..mesh import vertex_adjacency
+from ..mesh.cleaning import solver_mesh
+from ..validation import as_points
 from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
@@ -81,14 +83,21 @@ def edit_feature(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width
     ``width`` defaults per op (DEFAULT_WIDTH, in h): erasing needs a wider band than sharpening,
     or the optimised surface keeps a weaker copy of the line (measured on a Gaussian bump)."""
     width = DEFAULT_WIDTH.get(op, 3.0) if width is None else width
-    X = np.asarray(X, float)
-    F = np.asarray(F, np.int64)
+    if kind not in ("ridge", "valley"):
+        raise OptionError(f"kind must be 'ridge' or 'valley', not {kind!r}")
+    sm = solver_mesh(X, F, f"the {op}")
+    X, F = sm.X, sm.F
+    line_points = as_points(line_points, "line points")
+    if len(line_points) == 0:
+        raise NoLinesError("the line has no points: choose a feature line with points")
     a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes)
     free = d < width + halo
     if not free.any():
         raise CrestlineError("no vertex near the line")
-    return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                              reference=reference, k_conf=k_conf, **options)
+    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
+                             reference=reference, k_conf=k_conf, **options)
+    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
+    return res
 
 
 def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, width: float = 3.0, halo: float = 3.0,
@@ -99,9 +108,9 @@ def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, widt
     at the band border."""
     if kind not in ("ridge", "valley"):
         raise OptionError("kind must be 'ridge' or 'valley'")
-    X = np.asarray(X, float)
-    F = np.asarray(F, np.int64)
-    P = np.asarray(curve_points, float).reshape(-1, 3)
+    sm = solver_mesh(X, F, "the new feature")
+    X, F = sm.X, sm.F
+    P = as_points(np.asarray(curve_points, float).reshape(-1, 3), "drawn curve points")
     if len(P) < 2:
         raise CrestlineError("draw a curve with at least two points")
     h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
@@ -119,5 +128,7 @@ def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, widt
     a, b = (k1 + amp * phi, k2) if kind == "ridge" else (k1, k2 - amp * phi)
     a, b = np.maximum(a, b), np.minimum(a, b)
     free = d < width + halo
-    return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                              reference=reference, k_conf=k_conf, **options)
+    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
+                             reference=reference, k_conf=k_conf, **options)
+    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
+    return res

@@ -10,8 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import CrestlineError, OptionError
+from ..errors import CrestlineError, InputError, OptionError
 from ..mesh import grow_rings, interior_vertices, vertices_of
+from ..mesh.cleaning import solver_mesh
+from ..validation import as_triangles, as_vertices
 from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["REGION_OPS", "region_targets", "edit_region", "planarize_enclosing_lines"]
@@ -47,9 +49,11 @@ def planarize_enclosing_lines(X: np.ndarray, F: np.ndarray, face_region: np.ndar
     from ..lines.adjust import best_fit_plane
     from ..lines.binding import edge_rows, stack_lines
 
-    X = np.asarray(X, float)
+    X = as_vertices(X)
+    F = as_triangles(F, len(X))
+    face_region = _face_labels(face_region, len(F))
     h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
-    in_region = vertices_of(F, np.isin(face_region, np.atleast_1d(region)), len(X))
+    in_region = vertices_of(F, np.isin(face_region, _region_list(region, face_region)), len(X))
     pts, on_border = [], []
     for ln in lines:
         ei, ew = edge_rows(ln.edges, ln.t)
@@ -100,9 +104,10 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     force) and the offered relaxation in ``diagnostics["relaxation"]``: soften those lines'
     pins (``soften=[...]``: a soft positional term, Zhou et al. eq. 6, instead of hard pins).
     """
-    X = np.asarray(X, float)
-    F = np.asarray(F, np.int64)
-    regions = np.atleast_1d(region)
+    sm = solver_mesh(X, F, f"the region {op}")
+    face_region = _face_labels(face_region, len(sm.keep))[sm.keep]
+    X, F = sm.X, sm.F
+    regions = _region_list(region, face_region)
     inside = np.isin(face_region, regions)
     if not inside.any():
         raise CrestlineError(f"region {regions.tolist()} has no faces")
@@ -129,4 +134,29 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
         top = max(forces) if forces else 0.0
         res.diagnostics["conflicts"] = [(i, f) for i, f in enumerate(forces) if top > 0 and f >= 0.25 * top]
         res.diagnostics["relaxation"] = {"soften": [i for i, _ in res.diagnostics["conflicts"]]}
+    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
     return res
+
+
+def _face_labels(face_region, m: int) -> np.ndarray:
+    """(m,) int64 region label per input triangle (-1: none)."""
+    lab = np.asarray(face_region)
+    if lab.shape != (m,):
+        raise InputError(f"face_region: expected one label per triangle ({m}), got shape {lab.shape}")
+    if lab.size and not np.issubdtype(lab.dtype, np.integer):
+        raise InputError(f"face_region: region labels must be integers, got {lab.dtype}")
+    return lab.astype(np.int64, copy=False)
+
+
+def _region_list(region, face_region: np.ndarray) -> np.ndarray:
+    """The requested region labels, each an existing region."""
+    regions = np.atleast_1d(np.asarray(region))
+    if regions.size == 0:
+        raise CrestlineError("no region given: choose a region (select its faces, or give its index)")
+    if not np.issubdtype(regions.dtype, np.integer):
+        raise InputError(f"region must be an integer label, got {regions.dtype}")
+    count = int(face_region.max()) + 1 if len(face_region) else 0
+    missing = regions[(regions < 0) | (regions >= count)]
+    if len(missing):
+        raise CrestlineError(f"region {int(missing[0])} does not exist: the mesh has {count} regions (0..{count - 1})")
+    return regions

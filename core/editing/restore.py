@@ -19,7 +19,9 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import OptionError
-from ..lines.binding import edge_rows, rows_matrix
+from ..lines.binding import edge_rows, rows_matrix, valid_bindings
+from ..mesh.cleaning import solver_mesh
+from ..validation import as_indices, as_points, as_vertex_mask
 from .engine import OptimizeResult, optimize_curvature, target_curvatures
 
 __all__ = ["restore_curvature"]
@@ -34,16 +36,24 @@ def restore_curvature(X: np.ndarray, F: np.ndarray, original: np.ndarray, *, lin
     are held at their positions on X. ``active`` (n,) bool limits the free vertices (default
     all); the others are pinned.
     """
-    X = np.asarray(X, float)
-    original = np.asarray(original, float)
+    sm = solver_mesh(X, F, "the restore")
+    X, F = sm.X, sm.F
+    n = len(X)
+    original = as_points(original, "original shape")
     if original.shape != X.shape:
         raise OptionError(f"the original shape has {len(original)} vertices, the deformed {len(X)}")
-    n = len(X)
     a, b = target_curvatures(original, F)
-    free = np.ones(n, dtype=bool) if active is None else np.asarray(active, bool).copy()
-    edges = np.asarray(line_edges, np.int64).reshape(-1, 2)
-    bound = edges[:, 0] != edges[:, 1]
-    C = rows_matrix(*edge_rows(edges[bound], np.asarray(line_t, float).ravel()[bound]), n)
-    return optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                              points=(C, C @ X), reference=original, k_conf=k_conf, k_tangent=k_tangent,
-                              **options)
+    free = np.ones(n, dtype=bool) if active is None else as_vertex_mask(active, n, "active").copy()
+    edges = np.asarray(line_edges).reshape(-1, 2) if np.size(line_edges) else np.zeros((0, 2), np.int64)
+    edges = as_indices(edges, n, "line_edges", width=2)
+    t = np.asarray(line_t, float).ravel()
+    if len(t) != len(edges):
+        raise OptionError(f"line_t: expected {len(edges)} values (one per line point), got {len(t)}")
+    bound = valid_bindings(original, F, edges, t)  # points off their edge (subdivided, edited) are not held
+    C = rows_matrix(*edge_rows(edges[bound], t[bound]), n)
+    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
+                             points=(C, C @ X), reference=original, k_conf=k_conf, k_tangent=k_tangent, **options)
+    if (~bound).any():
+        sm.warnings.append(f"{int((~bound).sum())} line points without a valid mesh binding are not held")
+    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
+    return res

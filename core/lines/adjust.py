@@ -10,12 +10,13 @@ from __future__ import annotations
 import numpy as np
 
 from ..errors import CrestlineError
+from ..validation import as_points
 
 __all__ = ["straighten", "planarize", "circularize", "smooth_line", "best_fit_plane", "best_fit_circle"]
 
 
 def _check(P: np.ndarray, k: int) -> np.ndarray:
-    P = np.asarray(P, np.float64).reshape(-1, 3)
+    P = as_points(np.asarray(P, np.float64).reshape(-1, 3), "line points")
     if len(P) < k:
         raise CrestlineError(f"the line has {len(P)} points; this adjustment needs at least {k}")
     return P

@@ -11,7 +11,11 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
-__all__ = ["stack_lines", "edge_rows", "closest_points_on_triangles", "bind_to_surface", "rows_matrix"]
+__all__ = ["stack_lines", "edge_rows", "closest_points_on_triangles", "bind_to_surface", "rows_matrix",
+           "valid_bindings", "BINDING_TOL"]
+
+#: a binding's point may lie this far (in h) from its stored rest position and still count as bound
+BINDING_TOL = 0.05
 
 
 def stack_lines(lines) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
@@ -98,3 +102,38 @@ def bind_to_surface(V: np.ndarray, F: np.ndarray, P: np.ndarray, *, candidates: 
     sel = np.arange(q) * k + best
     face = f[sel]
     return face, F[face], bary[sel], d[np.arange(q), best]
+
+
+def valid_bindings(V: np.ndarray, F: np.ndarray, edges: np.ndarray, t: np.ndarray, rest: np.ndarray | None = None,
+                   *, h: float | None = None, tol: float = BINDING_TOL) -> np.ndarray:
+    """(p,) bool: the points whose binding (edge (a, b), t) can be trusted.
+
+    Bound means: a != b, both are vertices, (a, b) is an edge of the triangles F, t is finite and
+    in [0, 1], and (when ``rest`` is given) the bound point (1 - t) V[a] + t V[b] lies within
+    ``tol * h`` (plus float32 rounding of the stored rest) of ``rest``. Anything else, e.g.
+    points Blender interpolated when subdividing a curve, drawn or hand-edited points, is not
+    bound and gets projected onto the surface instead.
+    """
+    n = len(V)
+    E = np.asarray(edges, np.int64).reshape(-1, 2)
+    t = np.asarray(t, np.float64).ravel()
+    a, b = E.min(axis=1), E.max(axis=1)
+    ok = (a != b) & (a >= 0) & (b < n) & np.isfinite(t) & (t >= 0.0) & (t <= 1.0)
+    if not ok.any():
+        return ok
+    F = np.asarray(F, np.int64)
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    mesh_keys = np.unique(he.min(axis=1) * n + he.max(axis=1))
+    keys = a[ok] * n + b[ok]
+    pos = np.clip(np.searchsorted(mesh_keys, keys), 0, len(mesh_keys) - 1)
+    ok[np.flatnonzero(ok)] = mesh_keys[pos] == keys
+    if rest is not None and ok.any():
+        if h is None:
+            h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
+        R = np.asarray(rest, np.float64).reshape(-1, 3)
+        i = np.flatnonzero(ok)
+        ti = t[i, None]
+        P = (1.0 - ti) * V[E[i, 0]] + ti * V[E[i, 1]]
+        slack = tol * h + 8 * np.finfo(np.float32).eps * np.abs(R[i]).max(axis=1)
+        ok[i] = np.linalg.norm(P - R[i], axis=1) <= slack
+    return ok

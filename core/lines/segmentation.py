@@ -21,6 +21,7 @@ __all__ = ["segment_by_lines", "cut_edges"]
 def _edge_ids(mesh: TriMesh, edges: np.ndarray) -> np.ndarray:
     n = mesh.n_vertices
     key = np.sort(np.asarray(edges, np.int64).reshape(-1, 2), axis=1)
+    key = key[(key[:, 0] >= 0) & (key[:, 1] < n) & (key[:, 0] != key[:, 1])]  # only edges of this mesh cut
     k = key[:, 0] * n + key[:, 1]
     ek = mesh.E[:, 0] * n + mesh.E[:, 1]
     pos = np.searchsorted(ek, k)
@@ -109,8 +110,10 @@ def segment_by_lines(vertices, faces, lines, *, gap: float = 2.0, min_faces: int
 
     Returns
     -------
-    tri_region : (m,) int labels 0..r-1 of the prepared triangles, largest region first.
-    poly_region : (P,) the label of each input polygon (that of its first triangle).
+    tri_region : (m,) int labels 0..r-1 of the input's triangles (its fan triangulation: for an
+        (m, 3) input, its rows), largest region first; -1 for degenerate triangles left out.
+    poly_region : (P,) the label of each input polygon (that of its first kept triangle; -1 when
+        all its triangles are degenerate).
     """
     mesh = prepare_mesh(vertices, faces)
     cut = cut_edges(mesh, list(lines), gap)
@@ -125,8 +128,9 @@ def segment_by_lines(vertices, faces, lines, *, gap: float = 2.0, min_faces: int
     order = np.argsort(-sizes, kind="stable")
     rank = np.empty_like(order)
     rank[order] = np.arange(len(order))
-    tri_region = rank[lab]
-    npoly = int(mesh.tri_source.max()) + 1 if len(mesh.tri_source) else 0
-    poly_region = np.full(npoly, -1, dtype=np.int64)
-    poly_region[mesh.tri_source[::-1]] = tri_region[::-1]  # first triangle wins
+    kept_region = rank[lab]
+    tri_region = np.full(mesh.n_input_triangles, -1, dtype=np.int64)
+    tri_region[mesh.tri_input] = kept_region
+    poly_region = np.full(mesh.n_input_polygons, -1, dtype=np.int64)
+    poly_region[mesh.tri_source[::-1]] = kept_region[::-1]  # first triangle wins
     return tri_region, poly_region

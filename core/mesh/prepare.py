@@ -15,7 +15,9 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import DegenerateFaceError, MeshError
+from ..validation import as_vertices, check_faces_input, usable_triangles
 from .elements import face_normals_areas
+from .orientation import orient_consistently
 
 __all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons"]
 
@@ -68,6 +70,9 @@ class TriMesh:
     n_dropped_faces: int = 0
     n_unreferenced: int = 0
     warnings: list[str] = field(default_factory=list)
+    n_input_triangles: int = 0  # triangles of the input's fan triangulation
+    n_input_polygons: int = 0
+    tri_input: np.ndarray | None = None  # (m,) the input triangle each kept triangle is
 
     @property
     def n_vertices(self) -> int:
@@ -105,6 +110,13 @@ class TriMesh:
 
 def _as_faces(faces) -> tuple[np.ndarray, np.ndarray]:
     """Triangles and their source polygon from an (m, 3|4) array or a list of polygons."""
+    if not isinstance(faces, np.ndarray):
+        try:
+            A = np.asarray(faces)
+            if A.dtype != object and A.ndim == 2:
+                faces = A
+        except ValueError:  # ragged list of polygons
+            pass
     if isinstance(faces, np.ndarray) and faces.ndim == 2 and faces.shape[1] >= 3:
         F = faces.astype(np.int64, copy=False)
         if F.shape[1] == 3:
@@ -118,55 +130,14 @@ def _as_faces(faces) -> tuple[np.ndarray, np.ndarray]:
     return triangulate_polygons(np.concatenate(polys), totals)
 
 
-def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
-    """Clean triangle mesh with edge topology from vertices and polygons.
-
-    Parameters
-    ----------
-    vertices : (n, 3) array_like of float.
-    faces : (m, 3) or (m, 4) int array, or a sequence of polygons (vertex index lists).
-    area_tol : faces with area below ``area_tol * h**2`` (or with repeated corners) are dropped.
-
-    Raises
-    ------
-    MeshError
-        Empty input, non-finite coordinates or face indices out of range.
-    DegenerateFaceError
-        Every face is degenerate.
-    """
-    V = np.ascontiguousarray(vertices, dtype=np.float64)
-    if V.ndim != 2 or V.shape[1] != 3 or len(V) == 0:
-        raise MeshError(f"expected an (n, 3) vertex array with n > 0, got shape {V.shape}")
-    if not np.all(np.isfinite(V)):
-        raise MeshError(f"{int(np.sum(~np.isfinite(V).all(1)))} vertices have non-finite coordinates")
-    F, tri_source = _as_faces(faces)
-    if len(F) == 0:
-        raise MeshError("the mesh has no faces: feature lines need a surface")
-    if F.min() < 0 or F.max() >= len(V):
-        bad = int(np.sum((F < 0) | (F >= len(V))))
-        raise MeshError(f"{bad} face corners index outside the {len(V)} vertices")
-    warnings: list[str] = []
-    # drop faces with repeated corners or (relative) zero area
-    rep = (F[:, 0] == F[:, 1]) | (F[:, 1] == F[:, 2]) | (F[:, 2] == F[:, 0])
-    el = np.linalg.norm(V[F] - V[np.roll(F, -1, axis=1)], axis=2)
-    h0 = float(np.mean(el[~rep])) if np.any(~rep) else 0.0
-    _, A = face_normals_areas(V, F)
-    bad = rep | (A <= area_tol * max(h0, np.finfo(float).tiny) ** 2)
-    if np.all(bad):
-        raise DegenerateFaceError(f"all {len(F)} faces have zero area; nothing to compute on")
-    n_dropped = int(bad.sum())
-    if n_dropped:
-        warnings.append(
-            f"{n_dropped} faces have (near) zero area and were ignored; "
-            "Mesh > Clean Up > Degenerate Dissolve removes them"
-        )
-    F, tri_source = F[~bad], tri_source[~bad]
-    # edges
+def _edge_topology(F: np.ndarray, n: int):
+    """(E (k, 2), face_edges (m, 3), edge_faces (k, 2), non-manifold count, any interior edge
+    traversed the same way by its two faces)."""
     m = len(F)
     he = np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)  # (3m, 2), half-edge j of face f
     lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
-    ukey, inv = np.unique(lo * len(V) + hi, return_inverse=True)  # scalar keys: fast 1-D unique
-    E = np.stack([ukey // len(V), ukey % len(V)], axis=1)
+    ukey, inv = np.unique(lo * n + hi, return_inverse=True)  # scalar keys: fast 1-D unique
+    E = np.stack([ukey // n, ukey % n], axis=1)
     inv = inv.ravel()
     face_edges = inv.reshape(m, 3)
     counts = np.bincount(inv, minlength=len(E))
@@ -181,6 +152,67 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
     nm = int(np.sum(~ok2))
     if nm:
         edge_faces[~ok2] = -1
+    same = he[order[starts[two]], 0] == he[order[starts[two] + 1], 0]
+    return E.astype(np.int64), face_edges, edge_faces, nm, bool(same.any())
+
+
+def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
+    """Clean triangle mesh with edge topology from vertices and polygons.
+
+    Parameters
+    ----------
+    vertices : (n, 3) array_like of float.
+    faces : (m, 3) or (m, 4) integer array, or a sequence of polygons (vertex index lists).
+    area_tol : faces with area below ``area_tol * h**2`` (or with repeated corners) are dropped.
+
+    Repairs, each reported in ``warnings``: degenerate faces are dropped; faces whose winding
+    disagrees with their neighbours are re-oriented per connected part (``orientation``); the
+    faces of a non-orientable part are left out. Unreferenced vertices are kept but unused.
+
+    Raises
+    ------
+    InputError
+        Wrong shapes, non-integral or out-of-range face indices, non-finite coordinates.
+    MeshError
+        No faces.
+    DegenerateFaceError
+        Every face is degenerate.
+    """
+    V = as_vertices(vertices)
+    check_faces_input(faces, len(V))
+    F, tri_source = _as_faces(faces)
+    if len(F) == 0:
+        raise MeshError("the mesh has no faces: feature lines need a surface")
+    n_input = len(F)
+    warnings: list[str] = []
+    bad = ~usable_triangles(V, F, area_tol)
+    if np.all(bad):
+        raise DegenerateFaceError(f"all {len(F)} faces have zero area; nothing to compute on")
+    n_dropped = int(bad.sum())
+    if n_dropped:
+        warnings.append(
+            f"{n_dropped} faces have (near) zero area and were ignored; "
+            "Mesh > Clean Up > Degenerate Dissolve removes them"
+        )
+    tri_input = np.flatnonzero(~bad)
+    F, tri_source = F[~bad], tri_source[~bad]
+    E, face_edges, edge_faces, nm, inconsistent = _edge_topology(F, len(V))
+    if inconsistent:
+        o = orient_consistently(V, F)
+        F = o.F
+        if o.flipped.any():
+            warnings.append(f"{int(o.flipped.sum())} faces were wound against their neighbours and were "
+                            f"re-oriented ({o.n_parts_fixed} parts); Mesh > Normals > Recalculate Outside fixes "
+                            "the mesh itself")
+        if o.non_orientable.any():
+            warnings.append(f"{int(o.non_orientable.sum())} faces form non-orientable parts (like a Moebius band) "
+                            "and were left out")
+            keep = ~o.non_orientable
+            if not keep.any():
+                raise MeshError("the mesh is non-orientable (like a Moebius band): it has no consistent normal")
+            F, tri_source, tri_input = F[keep], tri_source[keep], tri_input[keep]
+        E, face_edges, edge_faces, nm, _ = _edge_topology(F, len(V))
+    if nm:
         warnings.append(f"{nm} non-manifold edges (more than two faces) are treated as boundaries")
     h = float(np.mean(np.linalg.norm(V[E[:, 0]] - V[E[:, 1]], axis=1)))
     ref = np.zeros(len(V), dtype=bool)
@@ -189,7 +221,14 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
     used = V[ref]
     bbox = float(np.max(used.max(0) - used.min(0)))
     return TriMesh(
-        V=V, F=F, E=E.astype(np.int64), face_edges=face_edges, edge_faces=edge_faces,
+        V=V, F=F, E=E, face_edges=face_edges, edge_faces=edge_faces,
         tri_source=tri_source, h=h, bbox_size=bbox, n_nonmanifold_edges=nm,
-        n_dropped_faces=n_dropped, n_unreferenced=n_unref, warnings=warnings,
+        n_dropped_faces=n_dropped, n_unreferenced=n_unref, warnings=warnings, n_input_triangles=n_input,
+        tri_input=tri_input,
+        n_input_polygons=_polygon_count(faces),
     )
+
+
+def _polygon_count(faces) -> int:
+    A = faces if isinstance(faces, np.ndarray) else None
+    return len(A) if A is not None else len(faces)

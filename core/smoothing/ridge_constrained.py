@@ -32,6 +32,7 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
+from ..validation import as_indices, as_points
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 
@@ -109,6 +110,37 @@ def _check_options(method: str, omega: float, lam: float, epsilon: float, iterat
     return solver
 
 
+def _line_rows(idx, w, point_line, n: int):
+    """Validated constraint rows: (p, k) vertex indices, (p, k) finite weights, (p,) line labels."""
+    idx = np.asarray(idx)
+    if idx.size == 0:
+        return np.zeros((0, 3), np.int64), np.zeros((0, 3)), np.zeros(0, np.int64)
+    idx = idx.reshape(len(idx), -1)
+    idx = as_indices(idx, n, "line point vertex indices", width=idx.shape[1])
+    w = as_points(np.asarray(w, float).reshape(idx.shape), "line point weights", len(idx), width=idx.shape[1])
+    point_line = (np.zeros(len(idx), np.int64) if point_line is None
+                  else as_indices(point_line, 2**62, "point_line"))
+    if len(point_line) != len(idx):
+        raise OptionError(f"point_line: expected {len(idx)} labels (one per line point), got {len(point_line)}")
+    return idx, w, point_line
+
+
+def _check_every_part_has_a_line(mesh, idx: np.ndarray) -> None:
+    """With no positional term, a connected part without a line point is singular (it may slide
+    anywhere): refuse it by name."""
+    from scipy.sparse import csgraph
+
+    k, label = csgraph.connected_components(mesh.adjacency(), directed=False)
+    has = np.zeros(k, bool)
+    has[label[np.unique(idx)]] = True
+    used = np.zeros(k, bool)
+    used[label[mesh.F.ravel()]] = True
+    free = used & ~has
+    if free.any():
+        raise OptionError(f"{int(free.sum())} of {int(used.sum())} connected parts have no feature line; with "
+                          "Shape Keeping 0 nothing holds them; raise Shape Keeping above 0")
+
+
 def _line_weights(n, idx, w, point_line, omega, lam, line_omega, line_lambda, use_lines):
     """(omega per line point (p,), lambda per vertex (n,)): the global values overridden per line
     where ``line_omega`` / ``line_lambda`` are not NaN."""
@@ -167,9 +199,7 @@ def smooth_keeping_lines(
     mesh = prepare_mesh(vertices, faces)
     V0 = mesh.V
     n = len(V0)
-    idx = np.asarray(idx, np.int64).reshape(len(idx), -1)
-    w = np.asarray(w, float).reshape(idx.shape)
-    point_line = np.zeros(len(idx), np.int64) if point_line is None else np.asarray(point_line, np.int64)
+    idx, w, point_line = _line_rows(idx, w, point_line, n)
     L = uniform_laplacian(n, mesh.E)
     line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     t0 = time.perf_counter()
@@ -178,6 +208,12 @@ def smooth_keeping_lines(
         X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)
         return SmoothResult(X, False, "explicit", 0.0, time.perf_counter() - t0, iterations)
     use_lines = method == "ridge" and len(idx) > 0 and omega > 0
+    if epsilon == 0 and not use_lines:
+        raise OptionError("with Shape Keeping 0 (the Paper Preset) nothing holds the mesh but the feature lines, "
+                          f"and {'this method uses none' if method != 'ridge' else 'there are none'}: the "
+                          "mesh would collapse to a point; use Keep Feature Lines with lines, or Shape Keeping > 0")
+    if epsilon == 0:
+        _check_every_part_has_a_line(mesh, idx[w != 0] if len(idx) else idx)
     om, lv = _line_weights(n, idx, w, point_line, omega, lam, line_omega, line_lambda, use_lines)
     key = array_key("smooth", solver, V0, mesh.F, idx if use_lines else 0, w if use_lines else 0,
                     om if use_lines else 0, epsilon)
@@ -206,5 +242,9 @@ def smooth_keeping_lines(
         if epsilon > 0:
             rhs = rhs + epsilon**2 * X
         X = sol.solve(rhs, key=key, x0=X) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+    loose = ~mesh.referenced()
+    if loose.any():  # vertices in no face are not smoothed
+        X = X.copy()
+        X[loose] = V0[loose]
     return SmoothResult(X, bool(built), sol.backend, sol.factor_seconds if built else 0.0,
                         time.perf_counter() - t1, iterations)

@@ -1,7 +1,14 @@
 import numpy as np
 import pytest
 
-from core.errors import DegenerateFaceError, MeshError
+from core.errors import (
+    DegenerateFaceError,
+    EmptyInputError,
+    IndexRangeError,
+    InputError,
+    MeshError,
+    NonFiniteError,
+)
 from core.mesh import prepare_mesh, triangulate_polygons
 
 SQUARE = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
@@ -55,15 +62,16 @@ def test_unreferenced_vertices_are_counted():
 
 
 @pytest.mark.parametrize(
-    "V, F, msg",
+    "V, F, error, msg",
     [
-        (np.zeros((0, 3)), [[0, 1, 2]], "n > 0"),
-        (SQUARE, [[0, 1, 7]], "outside the 4 vertices"),
-        (SQUARE, [[0, -1, 2]], "outside"),
-        (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], "non-finite"),
-        (SQUARE, np.zeros((0, 3), int), "no faces"),
+        (np.zeros((0, 3)), [[0, 1, 2]], EmptyInputError, "no vertices"),
+        (SQUARE, [[0, 1, 7]], IndexRangeError, "outside the 4 vertices"),
+        (SQUARE, [[0, -1, 2]], IndexRangeError, "outside"),
+        (np.array([[0, 0, np.nan], [1, 0, 0], [0, 1, 0]]), [[0, 1, 2]], NonFiniteError, "non-finite"),
+        (SQUARE, np.array([[0, 1, 2.5]]), InputError, "must be integers"),
+        (SQUARE, np.zeros((0, 3), int), MeshError, "no faces"),
     ],
 )
-def test_bad_input_raises_mesh_error(V, F, msg):
-    with pytest.raises(MeshError, match=msg):
+def test_bad_input_raises_a_named_error(V, F, error, msg):
+    with pytest.raises(error, match=msg):
         prepare_mesh(V, F)
