@@ -41,10 +41,9 @@ class _LineEdit:
         prog = Progress(context, self.iterations)
         try:
             mesh_obj, fo, V, F = read_bound(context)
+            feature_io.require_points(fo.data)
             X = shape_keys.current_shape(mesh_obj)
-            kinds = np.zeros(len(fo.data.curves), np.int8)
-            if "crest_kind" in fo.data.attributes:
-                fo.data.attributes["crest_kind"].data.foreach_get("value", kinds)
+            kinds = feature_io.curve_kinds(fo.data)
             pts = feature_io.read_feature_points(fo.data)
             for c in line_choice(fo, self.curve_index):  # one solve per chosen line
                 P = pts["position"][pts["curve_of_point"] == c]

@@ -33,34 +33,46 @@ class _RegionEdit:
     def factor_value(self) -> float:
         return 1.0
 
+    def _wanted(self, me, poly_region: np.ndarray, in_edit: bool) -> list[int]:
+        """The regions to edit: ``region``, or those under the faces selected in Edit Mode (the
+        stored selection of Object Mode is not a choice: new meshes have every face selected)."""
+        count = int(poly_region.max()) + 1 if len(poly_region) else 0
+        if self.region >= 0:
+            if self.region >= count:
+                raise CrestlineError(f"region {self.region} does not exist: the mesh has {count} regions "
+                                     f"(0..{count - 1})")
+            return [self.region]
+        if not in_edit:
+            raise CrestlineError("choose the region: select its faces in Edit Mode, or pick it in the sidebar's "
+                                 "region list (or give region=k from a script)")
+        sel = np.empty(len(me.polygons), bool)
+        me.polygons.foreach_get("select", sel)
+        if not sel.any():
+            raise CrestlineError("select faces of the region(s) in Edit Mode, or give region")
+        wanted = np.unique(poly_region[sel & (poly_region >= 0)]).tolist()
+        if not wanted:
+            raise CrestlineError("the selected faces belong to no region (degenerate faces): select others")
+        return wanted
+
     def execute(self, context):
         t0 = time.perf_counter()
         prog = Progress(context, self.iterations)
         try:
+            in_edit = context.active_object is not None and context.active_object.mode == "EDIT"
             mesh_obj, fo = feature_io.resolve_objects(context)  # flushes a mesh Edit Mode, selection included
             me = mesh_obj.data
             V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
-            flines = feature_io.feature_lines(fo.data)
-            tri_region, poly_region = segment_by_lines(V, polys, flines)
-            if self.region >= 0:
-                wanted = [self.region]
-            else:
-                sel = np.empty(len(me.polygons), bool)
-                me.polygons.foreach_get("select", sel)
-                if not sel.any():
-                    raise CrestlineError("select faces of the region(s) in Edit Mode, or give region")
-                wanted = np.unique(poly_region[sel]).tolist()
-            if max(wanted) > tri_region.max():
-                raise CrestlineError(f"region {max(wanted)} does not exist ({tri_region.max() + 1} regions)")
+            flines = feature_io.feature_lines(fo.data, V, Ft)
+            _, poly_region = segment_by_lines(V, polys, flines)
+            wanted = self._wanted(me, poly_region, in_edit)
             X = shape_keys.current_shape(mesh_obj)
-            planarized = ""
+            planarized, P = "", None
             if self.op_name == "flatten" and self.planarize:
                 X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
-                if new:
+                if new:  # the curves move with the border, written once the edit has succeeded
                     P = feature_io.point_vectors(fo.data)
                     for i, (m, Q) in new.items():
                         P[flines[i].point_index[m]] = Q
-                    feature_io.set_point_vectors(fo.data, P)
                     planarized = (f"; planarized the border ({sum(int(m.sum()) for m, _ in new.values())} line points, "
                                   f"up to {offset:.2f} h off their plane) and deformed the mesh to follow")
             line_vertices = [np.unique(ln.edges) for ln in flines]
@@ -76,6 +88,8 @@ class _RegionEdit:
         finally:
             prog.end()
         shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+        if P is not None:
+            feature_io.set_point_vectors(fo.data, P)
         # the labels used, so the panel and Select Feature Region agree with this edit
         region_io.write_regions(mesh_obj, fo, poly_region)
         report_solve(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")

@@ -17,7 +17,8 @@ from types import SimpleNamespace
 import numpy as np
 
 from ..core import KINDS
-from ..core.lines.binding import stack_lines
+from ..core.errors import FeatureDataError, NoLinesError
+from ..core.lines.binding import stack_lines, valid_bindings
 from . import mesh_io
 
 ROLE = "crestline_features"
@@ -111,58 +112,114 @@ def resolve_objects(context) -> tuple[bpy.types.Object, bpy.types.Object]:
     return ob, fo
 
 
-def _attr(cv, name: str, width: int, dtype, key: str, default=None):
+#: the attributes the feature object's readers accept: name -> (domain, data type, foreach key,
+#: width, numpy dtype). Anything else under these names was edited by hand and is refused.
+SCHEMA = {
+    "position": ("POINT", "FLOAT_VECTOR", "vector", 3, np.float32),
+    "crest_rest": ("POINT", "FLOAT_VECTOR", "vector", 3, np.float32),
+    "crest_edge": ("POINT", "INT32_2D", "value", 2, np.int32),
+    "crest_t": ("POINT", "FLOAT", "value", 1, np.float32),
+    "crest_kind": ("CURVE", "INT8", "value", 1, np.int8),
+    "crest_smooth_weight": ("CURVE", "FLOAT", "value", 1, np.float32),
+    "crest_smooth_lambda": ("CURVE", "FLOAT", "value", 1, np.float32),
+    "cyclic": ("CURVE", "BOOLEAN", "value", 1, bool),
+}
+REBUILD = "run Extract Feature Lines again to rebuild the feature object"
+
+
+def _attr(cv, name: str, default=None):
+    """One attribute of the schema as numpy ((n, width) or (n,)), or ``default`` when absent."""
     a = cv.attributes.get(name)
-    n = len(cv.points)
     if a is None:
         return default
+    domain, data_type, key, width, dtype = SCHEMA[name]
+    if a.domain != domain or a.data_type != data_type:
+        raise FeatureDataError(f"the feature lines' attribute '{name}' is {a.data_type} on {a.domain}, expected "
+                               f"{data_type} on {domain} (edited by hand?); {REBUILD}")
+    n = len(cv.points) if domain == "POINT" else len(cv.curves)
     out = np.empty(n * width, dtype=dtype)
-    a.data.foreach_get(key, out)
+    if n:
+        a.data.foreach_get(key, out)
     return out.reshape(n, width) if width > 1 else out
+
 
 def point_vectors(cv: bpy.types.Curves, name: str = "position") -> np.ndarray:
     """(n, 3) float64 per-point vectors (positions by default)."""
-    return _attr(cv, name, 3, np.float32, "vector").astype(np.float64)
+    return _attr(cv, name, np.zeros((len(cv.points), 3), np.float32)).astype(np.float64)
+
 
 def set_point_vectors(cv: bpy.types.Curves, P: np.ndarray, name: str = "position") -> None:
     """Write (n, 3) per-point vectors (stored as float32) and tag the curves for redraw."""
     cv.attributes[name].data.foreach_set("vector", np.ascontiguousarray(P, dtype=np.float32).ravel())
     cv.update_tag()
 
+
+def _finite_points(cv, P: np.ndarray, what: str) -> None:
+    bad = ~np.isfinite(P).all(axis=1)
+    if bad.any():
+        curves = np.unique(np.searchsorted(curve_offsets(cv), np.flatnonzero(bad), side="right") - 1)
+        raise FeatureDataError(f"{int(bad.sum())} feature curve points have NaN or infinite {what} (curves "
+                               f"{', '.join(map(str, curves[:5].tolist()))}); delete those points or {REBUILD}")
+
+
 def read_feature_points(cv: bpy.types.Curves) -> dict[str, np.ndarray]:
     """position, rest, edges, t and the curve index of every point of a Curves datablock.
 
-    Points without a binding (added in Edit Mode) read as edge (0, 0), which core projects.
+    Every attribute's type and domain is checked (FeatureDataError with the fix) and positions
+    must be finite. Bindings are not trusted here: core validates each against the mesh
+    (``core.lines.binding.valid_bindings``) and projects the points whose binding is missing or
+    wrong (drawn, subdivided, hand-edited). Absent bindings read as edge (0, 0).
     """
     n = len(cv.points)
-    pos = _attr(cv, "position", 3, np.float32, "vector").astype(np.float64)
-    rest = _attr(cv, "crest_rest", 3, np.float32, "vector", default=pos.astype(np.float32)).astype(np.float64)
-    edges = _attr(cv, "crest_edge", 2, np.int32, "value", default=np.zeros((n, 2), np.int32)).astype(np.int64)
-    t = _attr(cv, "crest_t", 1, np.float32, "value", default=np.zeros(n, np.float32)).astype(np.float64)
+    pos = point_vectors(cv)
+    _finite_points(cv, pos, "positions")
+    rest = _attr(cv, "crest_rest", pos.astype(np.float32)).astype(np.float64)
+    _finite_points(cv, rest, "rest positions (crest_rest)")
+    edges = _attr(cv, "crest_edge", np.zeros((n, 2), np.int32)).astype(np.int64)
+    t = _attr(cv, "crest_t", np.zeros(n, np.float32)).astype(np.float64)
     curve = np.repeat(np.arange(len(cv.curves)), np.diff(curve_offsets(cv)))
     return {"position": pos, "rest": rest, "edges": edges, "t": t, "curve_of_point": curve}
 
+
+def curve_kinds(cv: bpy.types.Curves) -> np.ndarray:
+    """(c,) int: 0 ridge, 1 valley, 2 / 3 hyperbolic; curves without the attribute are ridges."""
+    kinds = _attr(cv, "crest_kind", np.zeros(len(cv.curves), np.int8)).astype(np.int64)
+    bad = (kinds < 0) | (kinds >= len(KINDS))
+    if bad.any():
+        raise FeatureDataError(f"{int(bad.sum())} feature curves have an unknown crest_kind (curve "
+                               f"{int(np.flatnonzero(bad)[0])}: {int(kinds[bad][0])}; known: 0..{len(KINDS) - 1}); "
+                               f"set it to 0 (ridge) or 1 (valley), or {REBUILD}")
+    return kinds
+
+
+def require_points(cv: bpy.types.Curves) -> None:
+    """NoLinesError when the feature curves hold no point."""
+    if len(cv.points) == 0:
+        raise NoLinesError(f"'{cv.name}' holds no feature lines (Extract found none, or every point was deleted); "
+                           "extract again with lower Min Strength / Min Length, or draw curves in its Edit Mode")
+
+
 def curve_offsets(cv: bpy.types.Curves) -> np.ndarray:
     """(c + 1,) first point of every curve, then the point count."""
+    if len(cv.curves) == 0:  # an empty Curves has no offsets at all
+        return np.zeros(1, dtype=np.int32)
     offs = np.empty(len(cv.curves) + 1, dtype=np.int32)
     cv.curve_offset_data.foreach_get("value", offs)
     return offs
 
+
 def curve_cyclic(cv: bpy.types.Curves) -> np.ndarray:
     """(c,) bool: closed curves."""
-    cyc = np.zeros(len(cv.curves), bool)
-    if "cyclic" in cv.attributes:
-        cv.attributes["cyclic"].data.foreach_get("value", cyc)
-    return cyc
+    return _attr(cv, "cyclic", np.zeros(len(cv.curves), bool)).astype(bool)
 
 
 def curve_float(cv, name: str) -> np.ndarray | None:
-    a = cv.attributes.get(name)
-    if a is None or a.domain != "CURVE":
-        return None
-    out = np.empty(len(cv.curves), np.float32)
-    a.data.foreach_get("value", out)
-    return out.astype(np.float64)
+    """(c,) float64 curve attribute of the schema, or None when absent."""
+    out = _attr(cv, name)
+    return None if out is None else out.astype(np.float64)
+
+
+
 
 def selected_curves(cv) -> np.ndarray:
     """(c,) bool: curves with a selected point (or selected themselves)."""
@@ -179,15 +236,18 @@ def selected_curves(cv) -> np.ndarray:
     return np.add.reduceat(pts, curve_offsets(cv)[:-1]) > 0 if len(pts) else np.zeros(nc, dtype=bool)
 
 
-def feature_lines(cv) -> list[SimpleNamespace]:
-    """The feature object's curves as line records (bound points only)."""
+def feature_lines(cv, V: np.ndarray, F: np.ndarray) -> list[SimpleNamespace]:
+    """The feature object's curves as line records: the points bound to an edge of the mesh
+    (V, F) with 0 <= t <= 1 (core.lines.binding.valid_bindings; regions depend on the edges only,
+    so a mesh reshaped after extraction keeps its regions)."""
     pts = read_feature_points(cv)
     offs, cyc = curve_offsets(cv), curve_cyclic(cv)
+    valid = valid_bindings(V, F, pts["edges"], pts["t"])
     lines = []
     for c in range(len(cv.curves)):  # one record per curve, not per point
         sl = slice(offs[c], offs[c + 1])
         e = pts["edges"][sl]
-        ok = e[:, 0] != e[:, 1]
+        ok = valid[sl]
         if ok.sum() >= 2:
             lines.append(SimpleNamespace(points=pts["rest"][sl][ok], edges=e[ok], t=pts["t"][sl][ok],
                                          closed=bool(cyc[c]), index=c, point_index=offs[c] + np.flatnonzero(ok)))
@@ -201,6 +261,7 @@ def binding_signature(cv: bpy.types.Curves) -> str:
     crc = zlib.crc32(curve_offsets(cv).tobytes())
     crc = zlib.crc32(pts["edges"].astype(np.int64).tobytes(), crc)
     return f"{crc:08x}"
+
 
 def positions_signature(cv: bpy.types.Curves) -> int:
     """A hash of the point positions (detects real edits among depsgraph updates)."""

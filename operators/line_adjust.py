@@ -11,7 +11,7 @@ import numpy as np
 
 from ..core import CrestlineError
 from ..core.lines import adjust
-from . import deform, feature_io, mesh_io
+from . import deform, feature_io, mesh_io, shape_keys
 from .restore import restore_key
 
 
@@ -39,44 +39,61 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
         def execute(self, context):
             ob = context.active_object
             cv = ob.data
-            sel = feature_io.selected_curves(cv) if self.curve_index < 0 else np.isin(np.arange(len(cv.curves)),
-                                                                           [self.curve_index])
-            if not sel.any():
-                self.report({"ERROR"}, "Select a curve (any of its points) or give curve_index")
-                return {"CANCELLED"}
-            P = feature_io.point_vectors(cv)
-            offs, cyc = feature_io.curve_offsets(cv), feature_io.curve_cyclic(cv)
             try:
-                for c in np.nonzero(sel)[0]:  # one iteration per selected curve
-                    sl = slice(offs[c], offs[c + 1])
-                    P[sl] = fn(P[sl], bool(cyc[c]))
-            except CrestlineError as ex:
+                P0, P, sel = _adjusted(cv, self.curve_index, fn)
+                mesh_obj = None
+                if self.deform_after and ob.get(feature_io.ROLE):
+                    mesh_obj, _ = feature_io.resolve_objects(context)  # refuses a deleted mesh before any write
+            except (CrestlineError, mesh_io.MeshInputError) as ex:
                 self.report({"ERROR"}, str(ex))
                 return {"CANCELLED"}
-            feature_io.set_point_vectors(cv, P)
             msg = f"{label}: {int(sel.sum())} curve(s)"
-            if self.deform_after and ob.get("crestline_features"):
-                s = context.scene.crestline
-                try:
-                    res = deform.run(context, cv.surface, ob, {k: getattr(s, k) for k in deform.OPTION_NAMES})
-                except (CrestlineError, mesh_io.MeshInputError) as ex:
-                    self.report({"ERROR"}, f"{msg}; the deformation failed: {ex}")
-                    return {"CANCELLED"}
-                msg += f", mesh deformed (max handle error {res.handle_error:.1e})"
-                if self.restore_after:
-                    try:
-                        V, F, _ = mesh_io.read_bound_mesh(cv.surface, ob)
-                        r = restore_key(cv.surface, ob, V, F)
-                    except (CrestlineError, mesh_io.MeshInputError) as ex:
-                        self.report({"ERROR"}, f"{msg}; Restore Curvature failed: {ex}")
-                        return {"CANCELLED"}
-                    state = "converged" if r.converged else r.message
-                    msg += f", curvature restored ({state}, {r.iterations} iterations)"
+            snap = shape_keys.snapshot(mesh_obj, shape_keys.EDIT_KEY) if mesh_obj is not None else None
+            feature_io.set_point_vectors(cv, P)
+            try:
+                if mesh_obj is not None:
+                    msg += _follow(context, mesh_obj, ob, self.restore_after)
+            except (CrestlineError, mesh_io.MeshInputError) as ex:  # all or nothing: the curves and the key as before
+                feature_io.set_point_vectors(cv, P0)
+                shape_keys.rollback(mesh_obj, shape_keys.EDIT_KEY, snap)
+                self.report({"ERROR"}, f"{label} undone: {ex}")
+                return {"CANCELLED"}
             self.report({"INFO"}, msg)
             return {"FINISHED"}
 
     _Op.__name__ = f"CURVES_OT_crestline_{name}"
     return _Op
+
+def _adjusted(cv, curve_index: int, fn):
+    """(points before, points after, selected curves (c,) bool): ``fn`` applied to each chosen curve."""
+    feature_io.require_points(cv)
+    sel = (feature_io.selected_curves(cv) if curve_index < 0
+           else np.isin(np.arange(len(cv.curves)), [curve_index]))
+    if curve_index >= len(cv.curves):
+        raise CrestlineError(f"curve_index {curve_index} is out of range ({len(cv.curves)} curves)")
+    if not sel.any():
+        raise CrestlineError("Select a curve (any of its points) or give curve_index")
+    P0 = feature_io.point_vectors(cv)
+    P = P0.copy()
+    offs, cyc = feature_io.curve_offsets(cv), feature_io.curve_cyclic(cv)
+    for c in np.nonzero(sel)[0]:  # one iteration per selected curve
+        sl = slice(offs[c], offs[c + 1])
+        P[sl] = fn(P[sl], bool(cyc[c]))
+    return P0, P, sel
+
+
+def _follow(context, mesh_obj, fo, restore: bool) -> str:
+    """Deform the mesh to the adjusted curves (Deform panel settings), then optionally restore."""
+    s = context.scene.crestline
+    res = deform.run(context, mesh_obj, fo, {k: getattr(s, k) for k in deform.OPTION_NAMES})
+    msg = f", mesh deformed (max handle error {res.handle_error:.1e})"
+    if restore:
+        V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
+        r = restore_key(mesh_obj, fo, V, F)
+        state = "converged" if r.converged else r.message
+        msg += f", curvature restored ({state}, {r.iterations} iterations)"
+    return msg
+
 
 CURVES_OT_crestline_straighten = _adjust_operator(
     "straighten", "Straighten Line", lambda P, closed: adjust.straighten(P, closed=closed),

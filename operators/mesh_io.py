@@ -36,11 +36,25 @@ def outside_edit_mode(obj: bpy.types.Object):
             bpy.ops.object.mode_set(mode="EDIT")
 
 
+def require_editable(obj: bpy.types.Object) -> None:
+    """Refuse linked or library-overridden mesh data: Crestline writes shape keys and attributes
+    into the mesh, which Blender does not allow (or would lose) there."""
+    me = obj.data
+    for what, idt in (("object", obj), ("mesh", me)):
+        if idt.library is not None:
+            raise MeshInputError(f"'{obj.name}': its {what} is linked from '{idt.library.filepath}' and cannot be "
+                                 "edited; make it local first (Object > Relations > Make Local)")
+    if me.override_library is not None or getattr(me, "is_runtime_data", False):
+        raise MeshInputError(f"'{obj.name}': its mesh is a library override; Crestline needs local mesh data "
+                             "(Object > Relations > Make Local)")
+
+
 def require_mesh(obj: bpy.types.Object | None) -> bpy.types.Object:
     if obj is None:
         raise MeshInputError("No active object: select a mesh object first")
     if obj.type != "MESH":
         raise MeshInputError(f"'{obj.name}' is a {obj.type.lower()} object; Crestline needs a mesh")
+    require_editable(obj)
     if obj.mode == "EDIT":
         obj.update_from_editmode()
     me = obj.data

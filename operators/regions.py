@@ -32,8 +32,8 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
     def execute(self, context):
         try:
             mesh_obj, fo = feature_io.resolve_objects(context)
-            V, _, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
-            _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data), gap=self.gap,
+            V, Ft, _, polys, _ = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
+            _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, Ft), gap=self.gap,
                                               min_faces=self.min_faces)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))
@@ -42,6 +42,7 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
         n = int(poly_region.max()) + 1 if len(poly_region) else 0
         self.report({"INFO"}, f"{mesh_obj.name}: {n} regions")
         return {"FINISHED"}
+
 
 class MESH_OT_crestline_select_region(bpy.types.Operator):
     """Select the whole region(s) under the selected faces (or the region given by index)"""
@@ -57,26 +58,30 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         ob = context.active_object
         return ob is not None and ob.type == "MESH"
 
-    def _chosen_faces(self, ob) -> tuple[np.ndarray, np.ndarray]:
-        """(faces to select (m,) bool, region indices); segments first when the regions are
-        missing or older than the lines. Object Mode."""
+    def _chosen_faces(self, ob) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(faces to select (m,) bool, region indices, fresh regions to store or None). Segments
+        when the regions are missing or older than the lines; writes nothing. Object Mode."""
         me = ob.data
         fo = feature_io.find_feature_object(ob)
+        fresh = None
         if fo is not None and not region_io.regions_current(ob, fo):  # no regions yet, or the lines changed
-            V, _, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
-            region_io.write_regions(ob, fo, segment_by_lines(V, polys, feature_io.feature_lines(fo.data))[1])
-            self.report({"INFO"}, "Regions recomputed from the current feature lines")
-        a = me.attributes.get(region_io.REGION_ATTR)
-        if a is None:
-            raise CrestlineError("The mesh has no regions yet: run Segment by Feature Lines first")
-        reg = np.empty(len(me.polygons), np.int32)
-        a.data.foreach_get("value", reg)
+            V, Ft, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
+            fresh = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, Ft))[1]
+            reg = fresh
+        else:
+            reg = region_io.read_regions(ob)
+            if reg is None:
+                raise CrestlineError("The mesh has no regions yet: run Segment by Feature Lines first")
+        count = int(reg.max()) + 1 if len(reg) else 0
+        if self.region >= count:
+            raise CrestlineError(f"region {self.region} does not exist: the mesh has {count} regions "
+                                 f"(0..{count - 1}); the selection is unchanged")
         sel = np.empty(len(me.polygons), bool)
         me.polygons.foreach_get("select", sel)
         if self.region < 0 and not sel.any():
             raise CrestlineError("Select at least one face inside the region(s) first")
-        wanted = np.unique(reg[sel]) if self.region < 0 else np.array([self.region])
-        return np.isin(reg, wanted), wanted
+        wanted = np.unique(reg[sel & (reg >= 0)]) if self.region < 0 else np.array([self.region])
+        return np.isin(reg, wanted), wanted, fresh
 
     def execute(self, context):
         ob = context.active_object
@@ -84,10 +89,13 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         me = ob.data
         with mesh_io.outside_edit_mode(ob):
             try:
-                new, wanted = self._chosen_faces(ob)
+                new, wanted, fresh = self._chosen_faces(ob)
             except (mesh_io.MeshInputError, CrestlineError) as ex:
                 self.report({"ERROR"}, str(ex))
                 return {"CANCELLED"}
+            if fresh is not None:
+                region_io.write_regions(ob, feature_io.find_feature_object(ob), fresh)
+                self.report({"INFO"}, "Regions recomputed from the current feature lines")
             me.polygons.foreach_set("select", new)
             lv, tot = mesh_io.read_polygons(me)
             vsel = np.zeros(len(me.vertices), bool)

@@ -57,7 +57,7 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
         me.polygons.foreach_get("select", sel)
         if not sel.any():
             raise CrestlineError("Active Area 'Selected Regions': select faces of the region(s) in Edit Mode")
-        _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data))
+        _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, F))
         return interior_vertices(F, np.isin(poly_region, poly_region[sel])[tri_src], len(V))
 
     def execute(self, context):

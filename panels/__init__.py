@@ -41,14 +41,11 @@ def draw_options(layout, settings, names, idname: str, icon: str):
 
 def draw_regions(layout, obj, limit: int = 8) -> None:
     """The mesh's regions (face attribute crest_region), largest first, with select buttons."""
-    a = obj.data.attributes.get("crest_region")
-    if a is None or a.domain != "FACE":
-        return
     import numpy as np
 
-    reg = np.empty(len(obj.data.polygons), np.int32)
-    a.data.foreach_get("value", reg)
-    sizes = np.bincount(reg[reg >= 0]) if len(reg) else np.zeros(0, int)
+    sizes = region_io.region_sizes(obj)
+    if sizes is None:
+        return
     box = layout.box()
     box.label(text=f"{len(sizes)} regions", icon="FACE_MAPS")
     fo = feature_io.find_feature_object(obj)
