@@ -120,7 +120,7 @@ def as_points(P, name: str, rows: int | None = None, *, width: int = 3) -> np.nd
         A = A.reshape(-1)
     if rows is not None and len(A) != rows:
         raise InputError(f"{name}: expected {rows} rows (one per point), got {len(A)}")
-    bad = ~np.isfinite(A.reshape(len(A), -1)).all(axis=1)
+    bad = ~np.isfinite(A).all(axis=1) if A.ndim == 2 else ~np.isfinite(A)
     if bad.any():
         raise NonFiniteError(f"{name}: {int(bad.sum())} of {len(A)} entries are NaN or inf "
                              f"(rows {_where(bad)})")
