@@ -38,6 +38,8 @@ def report_solve(op, mesh_obj, res, t0, what):
     op.report({"INFO"}, f"{mesh_obj.name}: {what}: {state} in {res.iterations} iterations, {dt:.1f} s; "
               f"fold-overs {res.foldovers}, worst angle {res.worst_angle_deg:.1f} deg, max pin force "
               f"{res.pin_force.max():.2e}" + (f", soft constraints drifted {drift:.2f} h" if drift else ""))
+    for w in res.warnings:
+        op.report({"WARNING"}, w)
     if res.foldovers:
         op.report({"WARNING"}, f"{res.foldovers} triangles folded over")
 

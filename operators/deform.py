@@ -56,11 +56,11 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor
         iterations=opts["iterations"], free_unmoved_lines=opts["free_unmoved"],
         anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
         roi_regions=opts.get("roi_regions", False),
-        topology=topo, require_moved=require_moved, X0=shape_keys.read_shape_key(mesh_obj, shape_keys.EDIT_KEY)
-        if opts["method"] == "arap" else None,
+        topology=topo, require_moved=require_moved,
     )
     shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
     return res
+
 
 def _anchors(mesh_obj, group: str, topo: str, cache: dict | None):
     if cache is None:
@@ -71,6 +71,7 @@ def _anchors(mesh_obj, group: str, topo: str, cache: dict | None):
         cache.clear()
         cache[key] = shape_keys.anchor_vertices(mesh_obj, group)
     return cache[key]
+
 
 @deform_props
 class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
@@ -90,8 +91,12 @@ class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
             return {"CANCELLED"}
         for w in res.warnings:
             self.report({"WARNING"}, w)
-        self.report({"INFO"}, f"{mesh_obj.name}: {res.n_handles} handle and {res.n_anchors} anchor points, "
-                    f"max handle error {res.handle_error:.2e}, {res.seconds:.2f} s ({res.backend})")
+        q = res.quality
+        self.report({"INFO"}, f"{mesh_obj.name}: {res.n_handles} handle and {res.n_anchors} anchor points "
+                    f"({res.n_projected} projected); handle error {res.handle_error / res.h:.3f} h, fold-overs "
+                    f"{q['foldovers']}, largest move {q['max_move_h']:.1f} h, smallest angle "
+                    f"{q['min_angle_before_deg']:.1f} -> {q['min_angle_after_deg']:.1f} deg (largest change "
+                    f"{q['max_angle_change_deg']:.0f} deg); {res.seconds:.2f} s ({res.backend})")
         return {"FINISHED"}
 
 

@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import CrestlineError, NoLinesError, OptionError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache
 from ..linalg.solvers import array_key
+from ..mesh import corner_angles, face_normals_areas
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
@@ -89,6 +90,7 @@ class DeformResult:
     h: float = 0.0  # mean edge length of the rest mesh
     warnings: list[str] = field(default_factory=list)
     n_projected: int = 0  # curve points without a valid binding, projected onto the surface
+    quality: dict = field(default_factory=dict)  # see deformation_quality
 
 
 def deform_to_curves(
@@ -169,15 +171,49 @@ def deform_to_curves(
 
     deformer = cache.get(key, build)
     if method == "arap":
-        X = deformer.solve(cc.targets, iterations=iterations, X0=X0)
+        # a cold start (rigid fit, then exact rotations) unless X0 is given: the result depends on
+        # the curves and the options only, never on earlier edits (Sorkine & Alexa 2007, §4)
+        X = deformer.solve(cc.targets, iterations=iterations, X0=X0, warm=False)
         its = len(deformer.energies)
     else:
         X = deformer.solve(cc.targets)
         its = 1
     err = deformer.constraint_error(X, cc.targets)
+    quality = deformation_quality(V, X, F, h)
+    if quality["foldovers"]:
+        where = _nearest_curves(quality["folded_centres"], position, curve_of_point)
+        warnings.append(f"{quality['foldovers']} triangles folded over (near curve{'s' if len(where) > 1 else ''} "
+                        f"{', '.join(map(str, where))}); lower the move, use ARAP, free unmoved lines or set a "
+                        "region of interest")
     return DeformResult(
         X=X, handle_error=float(err[cc.moved].max(initial=0.0)), anchor_error=float(err[~cc.moved].max(initial=0.0)),
         n_handles=int(cc.moved.sum()), n_anchors=int((~cc.moved).sum()), factorised=bool(built),
         backend=deformer.backend, seconds=time.perf_counter() - t0, iterations=its, h=h,
-        warnings=warnings + cc.warnings, n_projected=cc.n_projected,
+        warnings=warnings + cc.warnings, n_projected=cc.n_projected, quality=quality,
     )
+
+
+def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float) -> dict:
+    """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
+    angle before and after, the largest change of any corner angle (degrees), the largest vertex
+    move (in h), and the centres of the folded triangles."""
+    N0 = face_normals_areas(V, F)[0]
+    N1 = face_normals_areas(X, F)[0]
+    folded = np.einsum("ij,ij->i", N0, N1) < 0
+    a0, a1 = corner_angles(V, F), corner_angles(X, F)
+    return {"foldovers": int(folded.sum()), "min_angle_before_deg": float(a0.min()),
+            "min_angle_after_deg": float(a1.min()), "max_angle_change_deg": float(np.abs(a1 - a0).max()),
+            "max_move_h": float(np.linalg.norm(X - V, axis=1).max() / h),
+            "folded_centres": X[F[folded]].mean(axis=1)}
+
+
+def _nearest_curves(P: np.ndarray, position, curve_of_point) -> list[int]:
+    """The curves whose points are nearest to the points P (at most three, most frequent first)."""
+    from scipy.spatial import cKDTree
+
+    pos = np.asarray(position, float).reshape(-1, 3)
+    if not len(pos) or not len(P):
+        return []
+    cur = np.asarray(curve_of_point, np.int64)[cKDTree(pos).query(P)[1]]
+    ids, counts = np.unique(cur, return_counts=True)
+    return ids[np.argsort(-counts)][:3].tolist()

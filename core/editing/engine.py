@@ -35,7 +35,7 @@ import scipy.sparse as sp
 from ..errors import OptionError, SolverError
 from ..linalg.cache import FactorCache
 from ..linalg.solvers import SPDSolver, array_key
-from ..mesh import face_normals_areas, grow_rings, submesh
+from ..mesh import corner_angles, face_normals_areas, grow_rings, submesh
 from ..mesh.cleaning import solver_mesh
 from ..mesh.laplacian import cotangent_laplacian
 from ..validation import as_indices, as_per_vertex, as_points
@@ -50,6 +50,7 @@ from .tensor import (
 __all__ = ["OptimizeResult", "optimize_curvature", "target_curvatures"]
 
 PRECOND_CACHE = FactorCache(capacity=2)  # factorised initial Hessians, by content
+CRUSHED_DEG = 5.0  # a smallest angle below this (and below half the start's) is reported as crushed
 PRECOND_CONF = 0.5  # conformal Laplacian weight in the L-BFGS initial Hessian (measured: 0.5 beats 0.25-2)
 
 
@@ -105,15 +106,7 @@ def _axpy(a: float, x: np.ndarray, y: np.ndarray, tmp: np.ndarray) -> None:
 
 def _min_angles(X, F):
     """Smallest corner angle of every triangle (degrees)."""
-    Xt = np.ascontiguousarray(np.asarray(X, float).T)
-    P = [np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3)]
-    E = [P[(k + 1) % 3] - P[k] for k in range(3)]  # E[k]: corner k -> k + 1
-    L = [np.sqrt(np.sum(e * e, axis=0)) for e in E]
-    cmax = np.full(len(F), -1.0)
-    for k in range(3):  # the angle at corner k between E[k] and -E[k - 1]
-        c = -np.sum(E[k] * E[k - 1], axis=0) / np.maximum(L[k] * L[k - 1], 1e-300)
-        cmax = np.maximum(cmax, c)
-    return np.degrees(np.arccos(np.clip(cmax, -1, 1)))
+    return corner_angles(X, F).min(axis=1)
 
 
 def optimize_curvature(
@@ -193,8 +186,13 @@ def optimize_curvature(
     if Cs is not None:
         diagnostics["point_drift_h"] = float(np.linalg.norm(Cs @ Xs - Ps, axis=1).max() / np.sqrt(h2))
     foldovers, worst = _quality(Xs, ref[sub], Fs)
+    warnings = list(sm.warnings)
+    before = diagnostics["worst_angle_before_deg"]
+    if worst < min(0.5 * before, CRUSHED_DEG):
+        warnings.append(f"triangles were crushed: the smallest angle fell from {before:.1f} to {worst:.1f} degrees; "
+                        "the edited band may reach across a thin part: narrow it (Band Width) or edit less")
     return OptimizeResult(X=X, foldovers=foldovers, worst_angle_deg=worst, pin_force=pin_force,
-                          diagnostics=diagnostics, warnings=list(sm.warnings), **res)
+                          diagnostics=diagnostics, warnings=warnings, **res)
 
 
 def _active_submesh(F: np.ndarray, pin: np.ndarray, n: int):
@@ -448,6 +446,6 @@ def _lbfgs(T: _Terms, free: np.ndarray, pre, *, max_iterations, tol, window, mem
             msg = "converged"
             break
     else:
-        msg = f"stopped after {max_iterations} iterations"
+        msg = "not converged (iteration limit reached)"
     return dict(X=X, G=G, converged=converged, cancelled=cancelled, iterations=it, energies=energies, times=times,
                 message=msg)

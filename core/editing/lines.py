@@ -15,10 +15,11 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 import scipy.sparse.linalg as spla
+from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
 from ..errors import CrestlineError, NoLinesError, OptionError
-from ..mesh import vertex_adjacency
+from ..mesh import face_edges, vertex_adjacency
 from ..mesh.cleaning import solver_mesh
 from ..validation import as_points
 from .engine import OptimizeResult, optimize_curvature, target_curvatures
@@ -26,10 +27,29 @@ from .engine import OptimizeResult, optimize_curvature, target_curvatures
 __all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
 
 FEATURE_OPS = ("sharpen", "blur", "erase")
+SHEET_SLACK = 1.5  # graph distance over geodesic distance allowed before a vertex counts as another sheet
+
+
+def band_distance(X: np.ndarray, F: np.ndarray, points: np.ndarray, h: float, reach: float) -> np.ndarray:
+    """(n,) distance of every vertex to the line points, in h, measured on the surface's own sheet.
+
+    The value is the straight distance to the nearest point (smooth, as the band's falloff needs),
+    but only for vertices that the mesh connects to the line within ``SHEET_SLACK * reach`` h of
+    edge-graph distance (Dijkstra from the vertices nearest to the points); every other vertex is
+    at infinity. So a band never reaches through a thin part (an ear, a fin, a lip) to the other
+    side, which is near in space but far along the surface."""
+    P = np.asarray(points, float)
+    d_space, _ = cKDTree(P).query(X)
+    seeds = np.unique(cKDTree(X).query(P)[1])
+    E = face_edges(F)
+    w = np.linalg.norm(X[E[:, 0]] - X[E[:, 1]], axis=1)
+    G = sp.coo_matrix((w, (E[:, 0], E[:, 1])), shape=(len(X), len(X))).tocsr()
+    d_graph = csgraph.dijkstra(G, directed=False, indices=seeds, min_only=True, limit=SHEET_SLACK * reach * h + h)
+    return np.where(np.isfinite(d_graph), d_space / h, np.inf)
 
 
 def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width: float = 3.0,
-                    passes: int = 10, h: float | None = None):
+                    passes: int = 10, h: float | None = None, reach: float | None = None):
     """(a, b, band distance in h, phi) for an edit of the line (``kind`` "ridge" or "valley")."""
     if op not in FEATURE_OPS:
         raise OptionError(f"op must be one of {', '.join(FEATURE_OPS)}, not {op!r}")
@@ -38,7 +58,7 @@ def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, wi
     n = len(X)
     if h is None:
         h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
-    d = cKDTree(np.asarray(line_points, float)).query(X)[0] / h
+    d = band_distance(X, F, line_points, h, width + 3.0 if reach is None else reach)
     phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
     k1, k2 = target_curvatures(X, F)
     own = k1 if kind == "ridge" else k2
@@ -90,7 +110,7 @@ def edit_feature(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width
     line_points = as_points(line_points, "line points")
     if len(line_points) == 0:
         raise NoLinesError("the line has no points: choose a feature line with points")
-    a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes)
+    a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes, reach=width + halo)
     free = d < width + halo
     if not free.any():
         raise CrestlineError("no vertex near the line")
@@ -119,7 +139,7 @@ def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, widt
     k = np.maximum(1, np.ceil(seg / (0.25 * h)).astype(int))
     dense = np.concatenate([P[i] + np.linspace(0, 1, k[i], endpoint=False)[:, None] * (P[i + 1] - P[i])
                             for i in range(len(P) - 1)] + [P[-1:]])  # one piece per drawn segment
-    d = cKDTree(dense).query(X)[0] / h
+    d = band_distance(X, F, dense, h, width + halo)
     phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
     k1, k2 = target_curvatures(X, F)
     band = d < width

@@ -10,6 +10,7 @@ jet fits (``neighbours``).
 
 from .elements import (
     chain_edges,
+    corner_angles,
     face_edges,
     face_normals_areas,
     grow_rings,
@@ -20,5 +21,5 @@ from .elements import (
 )
 from .prepare import TriMesh, prepare_mesh, triangulate_polygons
 
-__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "face_normals_areas", "face_edges", "chain_edges",
-           "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
+__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "corner_angles", "face_normals_areas", "face_edges",
+           "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]

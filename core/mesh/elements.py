@@ -12,8 +12,8 @@ import scipy.sparse as sp
 
 from ..errors import CrestlineError
 
-__all__ = ["face_normals_areas", "face_edges", "chain_edges", "vertices_of", "interior_vertices", "submesh",
-           "grow_rings", "vertex_adjacency"]
+__all__ = ["corner_angles", "face_normals_areas", "face_edges", "chain_edges", "vertices_of", "interior_vertices",
+           "submesh", "grow_rings", "vertex_adjacency"]
 
 
 def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -24,6 +24,19 @@ def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nda
         N = c / dbl[:, None]
     N[dbl == 0] = 0.0
     return N, 0.5 * dbl
+
+
+def corner_angles(X: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(m, 3) interior angle of every triangle corner, in degrees (structure-of-arrays, no BLAS)."""
+    Xt = np.ascontiguousarray(np.asarray(X, float).T)
+    P = [np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3)]
+    E = [P[(k + 1) % 3] - P[k] for k in range(3)]  # E[k]: corner k -> k + 1
+    L = [np.sqrt(np.sum(e * e, axis=0)) for e in E]
+    out = np.empty((len(F), 3))
+    for k in range(3):  # the angle at corner k between E[k] and -E[k - 1]
+        c = -np.sum(E[k] * E[k - 1], axis=0) / np.maximum(L[k] * L[k - 1], 1e-300)
+        out[:, k] = np.degrees(np.arccos(np.clip(c, -1, 1)))
+    return out
 
 
 def face_edges(F: np.ndarray) -> np.ndarray:
