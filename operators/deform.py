@@ -36,6 +36,9 @@ DEFORM_PROPS = dict(
                              description="Only the regions (bounded by the lines) that a moved point touches move"),
     anchor_group=StringProperty(name="Anchor Group", default="crest_anchors",
                                 description="Vertex group whose vertices stay fixed"),
+    junction_length=FloatProperty(name="Junction Length", default=6.0, min=0.0, soft_max=50.0,
+                                  description="Unmoved lines that meet a moved one bend to meet it and return to "
+                                              "their place over this many mean edge lengths (0: they hold still)"),
 )
 
 deform_props = with_props(DEFORM_PROPS)
@@ -55,8 +58,8 @@ def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor
         V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],
         iterations=opts["iterations"], free_unmoved_lines=opts["free_unmoved"],
         anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
-        roi_regions=opts.get("roi_regions", False),
-        topology=topo, require_moved=require_moved,
+        roi_regions=opts.get("roi_regions", False), closed=feature_io.curve_cyclic(feat_obj.data),
+        junction_length=opts.get("junction_length", 6.0), topology=topo, require_moved=require_moved,
     )
     shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
     return res

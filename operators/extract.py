@@ -40,7 +40,16 @@ EXTRACT_PROPS = dict(
         name="Min Mean Sharpness", default=30.0, min=0.0, soft_max=500.0,
         description="Minimum sharpness per scale-free length: rejects the noise crossings of "
                     "surfaces with constant curvature along their lines (torus, cylinder)"),
+    creases=EnumProperty(name="Creases", default="auto", items=[
+        ("auto", "Auto", "Sharp edges as exact crease lines on meshes clean enough for it (CAD parts); "
+                         "not on scans and noisy meshes"),
+        ("on", "On", "Always: every edge sharper than Crease Angle, and edges marked sharp"),
+        ("off", "Off", "Only the smooth ridge and valley lines"),
+    ], description="Sharp creases as lines that run exactly along the mesh edges"),
+    crease_angle=FloatProperty(name="Crease Angle", default=35.0, min=1.0, max=179.0, subtype="NONE",
+                               description="Edges whose faces meet at more than this angle (degrees) are creases"),
 )
+CREASE_CHOICE = {"auto": "auto", "on": True, "off": False}
 extract_props = with_props(EXTRACT_PROPS)
 
 OPTION_NAMES = tuple(EXTRACT_PROPS)
@@ -71,7 +80,9 @@ class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
             V, F, topo = mesh_io.read_mesh(me)
             if big:
                 wm.progress_update(1)
-            res = extract_feature_lines(V, F, **{k: getattr(self, k) for k in OPTION_NAMES})
+            opts = {k: getattr(self, k) for k in OPTION_NAMES}
+            opts["creases"] = CREASE_CHOICE[opts["creases"]]
+            res = extract_feature_lines(V, F, sharp_edges=mesh_io.read_sharp_edges(me), **opts)
             if big:
                 wm.progress_update(2)
             ob = feature_io.write_feature_object(context, obj, res.lines, topo)
@@ -90,8 +101,19 @@ class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
         n = {k: res.count(k) for k in ("ridge", "valley")}
         n["hyperbolic line"] = len(res.lines) - n["ridge"] - n["valley"]
         counts = ", ".join(f"{c} {k}{'s' if c != 1 else ''}" for k, c in n.items() if c)
-        self.report({"INFO"}, f"{ob.name}: {counts or 'no lines'} in {time.perf_counter() - t0:.2f} s")
+        self.report({"INFO"}, f"{ob.name}: {counts or 'no lines'}, {_crease_note(res)}, "
+                    f"in {time.perf_counter() - t0:.2f} s")
         return {"FINISHED"}
+
+
+def _crease_note(res) -> str:
+    """What the report says of the crease lines and the choice Auto made."""
+    st = res.settings
+    if st.get("creases"):
+        return f"{sum(ln.crease for ln in res.lines)} of them exact creases (edges over {st['crease_angle']:.0f} deg)"
+    if "typical_dihedral_deg" in st:
+        return f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)"
+    return "no crease lines"
 
 
 classes = (MESH_OT_crestline_extract,)

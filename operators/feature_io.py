@@ -67,6 +67,8 @@ def build_curves(name: str, lines, mesh_obj: bpy.types.Object, topology: str) ->
             "value", np.array([ln.sharpness for ln in lines], dtype=np.float32))
         cv.attributes.new("cyclic", "BOOLEAN", "CURVE").data.foreach_set(
             "value", np.array([ln.closed for ln in lines], dtype=bool))
+        cv.attributes.new("crest_crease", "BOOLEAN", "CURVE").data.foreach_set(
+            "value", np.array([ln.crease for ln in lines], dtype=bool))
         cv.attributes.new("material_index", "INT", "CURVE").data.foreach_set("value", kind)
     for kind in KINDS:
         cv.materials.append(kind_material(kind))
@@ -123,6 +125,7 @@ SCHEMA = {
     "crest_smooth_weight": ("CURVE", "FLOAT", "value", 1, np.float32),
     "crest_smooth_lambda": ("CURVE", "FLOAT", "value", 1, np.float32),
     "cyclic": ("CURVE", "BOOLEAN", "value", 1, bool),
+    "crest_crease": ("CURVE", "BOOLEAN", "value", 1, bool),
 }
 REBUILD = "run Extract Feature Lines again to rebuild the feature object"
 

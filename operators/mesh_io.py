@@ -96,6 +96,20 @@ def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
     return lv.astype(np.int64), tot.astype(np.int64)
 
 
+def read_sharp_edges(me: bpy.types.Mesh) -> np.ndarray | None:
+    """(k, 2) vertex pairs of the edges marked sharp (Mesh > Shading > Mark Sharp), or None."""
+    a = me.attributes.get("sharp_edge")
+    if a is None or a.domain != "EDGE" or a.data_type != "BOOLEAN" or len(a.data) != len(me.edges):
+        return None
+    sharp = np.empty(len(me.edges), bool)
+    a.data.foreach_get("value", sharp)
+    if not sharp.any():
+        return None
+    E = np.empty(len(me.edges) * 2, np.int32)
+    me.edges.foreach_get("vertices", E)
+    return E.reshape(-1, 2)[sharp].astype(np.int64)
+
+
 def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
     h = zlib.crc32(lv.astype(np.int32).tobytes())
     h = zlib.crc32(tot.astype(np.int32).tobytes(), h)

@@ -20,6 +20,7 @@ from scipy.spatial import cKDTree
 from ..errors import CrestlineError
 from ..lines.binding import bind_to_surface, edge_rows, valid_bindings
 from ..validation import as_indices, as_points
+from .junctions import JUNCTION_LENGTH, junction_displacements
 
 __all__ = ["CurveConstraints", "constraints_from_curves", "REST_ON_SURFACE"]
 
@@ -36,6 +37,7 @@ class CurveConstraints:
     n_projected: int = 0
     n_moved: int = 0  # moved points before dropping rows that touch only pinned vertices
     projected: np.ndarray = field(default_factory=lambda: np.zeros(0, bool))  # (p_input,) per input point
+    n_follow: int = 0  # anchor points that follow a moved line at a junction
     warnings: list[str] = field(default_factory=list)
 
 
@@ -53,11 +55,16 @@ def constraints_from_curves(
     anchors: np.ndarray | None = None,
     roi_distance: float = 0.0,
     moved_tol: float = 1e-4,
+    closed: np.ndarray | None = None,
+    junction_length: float = JUNCTION_LENGTH,
 ) -> CurveConstraints:
     """Constraint rows for the deformation.
 
-    ``moved_tol`` and ``roi_distance`` are in units of h. With ``roi_distance > 0`` only the
-    vertices within that distance of a moved point are free; the rest are pinned.
+    ``moved_tol``, ``roi_distance`` and ``junction_length`` are in units of h. With
+    ``roi_distance > 0`` only the vertices within that distance of a moved point are free; the
+    rest are pinned. Unmoved lines that meet a moved one bend to meet it over
+    ``junction_length`` (junctions.py; 0: they hold still, contradicting rows and all).
+    ``closed`` (c,) marks closed curves (for arc lengths along them).
     """
     n = len(V)
     position = as_points(position, "curve point positions")
@@ -92,6 +99,15 @@ def constraints_from_curves(
     nproj = int((~bound).sum())
     if nproj:
         _project_unbound(V, F, position, rest, ~bound, h, idx, w, targets, moved, warnings)
+    n_follow = 0
+    if junction_length > 0 and p:
+        jn = junction_displacements(rest, position, idx, w, moved, curve_of_point, closed, h, length=junction_length)
+        targets += jn.offset
+        n_follow = jn.n_points
+        if jn.n_points:
+            warnings.append(f"{jn.n_points} points of {jn.n_lines} unmoved lines that meet a moved line follow it "
+                            f"(bending back over {junction_length:g} h); {jn.n_shared} of them shared a mesh vertex "
+                            "with a moved point")
     keep = np.ones(p, dtype=bool)
     if free_unmoved_lines and p:
         moved_curve = np.zeros(curve_of_point.max() + 1, dtype=bool)
@@ -109,7 +125,7 @@ def constraints_from_curves(
     keep &= touches_free
     return CurveConstraints(idx=idx[keep], w=w[keep], targets=targets[keep], moved=moved[keep],
                             fixed=np.nonzero(fixed)[0], n_projected=nproj, n_moved=int(moved.sum()),
-                            projected=~bound, warnings=warnings)
+                            projected=~bound, n_follow=n_follow, warnings=warnings)
 
 
 def _project_unbound(V, F, position, rest, unbound, h, idx, w, targets, moved, warnings) -> None:

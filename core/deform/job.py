@@ -19,6 +19,7 @@ from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
 from .deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
+from .junctions import JUNCTION_LENGTH
 
 __all__ = ["METHODS", "DeformResult", "deform_to_curves"]
 
@@ -115,11 +116,14 @@ def deform_to_curves(
     X0: np.ndarray | None = None,
     require_moved: bool = True,
     backend: str = "auto",
+    closed: np.ndarray | None = None,
+    junction_length: float = JUNCTION_LENGTH,
 ) -> DeformResult:
     """Deform (V, F) so that the bound curve points reach ``position``.
 
     ``roi_regions`` limits the solve to the regions (segmentation by the lines themselves) that
-    touch a moved point; every other vertex is pinned.
+    touch a moved point; every other vertex is pinned. Unmoved lines that meet a moved one bend to
+    meet it over ``junction_length`` h (core.deform.junctions); ``closed`` (c,) marks closed curves.
 
     Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
     the mesh, or when a hard solve cannot meet contradicting constraints.
@@ -147,7 +151,8 @@ def deform_to_curves(
     if len(np.asarray(position).reshape(-1)) == 0:
         raise NoLinesError("there are no feature curve points: extract feature lines (or draw curves) first")
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
-                                 free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance)
+                                 free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance,
+                                 closed=closed, junction_length=junction_length)
     if require_moved and cc.n_moved == 0:
         raise CrestlineError("no feature curve point has moved: move, rotate or scale some curve points "
                              "in the feature object's Edit Mode first")

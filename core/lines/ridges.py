@@ -29,34 +29,13 @@ from scipy.sparse import csgraph
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
+from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
+from .feature_line import KINDS, FeatureLine
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 
 MODES = ("salient", "ridges", "valleys", "both", "all")
-#: line kinds; the index is the ``crest_kind`` attribute value
-KINDS = ("ridge", "valley", "max_hyperbolic", "min_hyperbolic")
-
-
-@dataclass
-class FeatureLine:
-    """One traced line: ``points[i] = (1 - t[i]) V[edges[i, 0]] + t[i] V[edges[i, 1]]``."""
-
-    kind: str
-    points: np.ndarray
-    edges: np.ndarray
-    t: np.ndarray
-    closed: bool
-    strength: float
-    sharpness: float
-    length: float
-    salient: bool = True
-
-    @property
-    def kind_index(self) -> int:
-        return KINDS.index(self.kind)
-
-
 @dataclass
 class FeatureLines:
     """Result of :func:`extract_feature_lines`."""
@@ -67,6 +46,7 @@ class FeatureLines:
     warnings: list[str] = field(default_factory=list)
     timings: dict[str, float] = field(default_factory=dict)
     n_rejected: int = 0
+    settings: dict = field(default_factory=dict)  # choices made for this mesh (creases, their angle)
 
     def count(self, kind: str) -> int:
         return sum(1 for ln in self.lines if ln.kind == kind)
@@ -253,6 +233,10 @@ def extract_feature_lines(
     min_sharpness: float = 5.0,
     min_length: float = 4.0,
     min_mean_sharpness: float = 30.0,
+    creases: bool | str = "auto",
+    crease_angle: float = CREASE_ANGLE,
+    sharp_edges: np.ndarray | None = None,
+    crease_clearance: float = 2.0,
     keep_field: bool = False,
 ) -> FeatureLines:
     """Ridges and valleys of a mesh as polylines bound to its edges.
@@ -266,6 +250,11 @@ def extract_feature_lines(
     min_strength, min_sharpness : scale-free thresholds (see the module docstring).
     min_length : minimum line length in units of the mean edge length h.
     min_mean_sharpness : minimum mean sharpness (see :func:`trace_lines`).
+    creases : also return the sharp creases as exact lines along mesh edges (creases.py): edges
+        with a dihedral angle above ``crease_angle`` degrees, and the (k, 2) ``sharp_edges``
+        the caller marks; smooth lines are cut back to ``crease_clearance`` h from them. "auto"
+        (default): only on meshes clean enough for it, with the threshold raised on rough ones
+        (creases.auto_crease_angle); the choice is in ``settings``.
 
     Returns
     -------
@@ -285,9 +274,22 @@ def extract_feature_lines(
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
                                   min_sharpness=min_sharpness, min_length=min_length,
                                   min_mean_sharpness=min_mean_sharpness)
+    if creases not in (True, False, "auto"):
+        raise OptionError(f"creases must be True, False or 'auto', not {creases!r}")
+    if not 0.0 < crease_angle < 180.0:
+        raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
+    settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
+    if creases == "auto":
+        angle, noise = auto_crease_angle(mesh, crease_angle)
+        settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
+    if settings["creases"]:
+        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length)
+        wanted = {"ridges": ("ridge",), "valleys": ("valley",)}.get(mode, ("ridge", "valley"))
+        lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
+        lines += [ln for ln in clines if ln.kind in wanted]
     t3 = time.perf_counter()
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),
         timings={"prepare": t1 - t0, "neighbours": t1b - t1, "fit": t2 - t1b, "trace": t3 - t2},
-        n_rejected=rejected,
+        n_rejected=rejected, settings=settings,
     )

@@ -274,7 +274,7 @@ def test_mixed_polygons_and_many_islands():
     Vm = np.vstack([V, [[4.0, 0, 0], [5, 0, 0], [5, 1, 0], [4, 1, 0], [4.5, 0.5, 0.3]]])
     polys = [list(f) for f in F] + [[n, n + 1, n + 2, n + 3], [n + 1, n + 2, n + 4]]  # triangles, a quad, ...
     res = core.extract_feature_lines(Vm, polys)
-    assert [ln.kind for ln in res.lines] == ["ridge"]
+    assert [ln.kind for ln in res.lines if not ln.crease] == ["ridge"]  # the pyramid's edges are creases
     tri, poly = core.segment_by_lines(Vm, polys, res.lines)
     assert len(poly) == len(polys) and len(tri) == len(F) + 3
     tet = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]], float) * 0.01

@@ -1,0 +1,125 @@
+"""Where feature lines meet, the moved line decides and the unmoved line bends to meet it.
+
+An unmoved line whose points come within ``radius`` h of a moved point (lines that share a
+corner, cross, or end near each other), or whose constraint row shares a mesh vertex with a
+moved point's row, has a junction there. Keeping such points as anchors would contradict the
+moved point (two rows on one vertex asking for different positions: the surface tears). Instead
+every point of the unmoved line takes the displacement of its junction's moved point, scaled by
+a falloff along the line's own arc length s from the junction:
+
+    d(s) = d_junction * (1 + cos(pi * s / L)) / 2   for s < L,   0 beyond,
+
+with L = ``length`` h; the nearest junction (along the line) wins. So lines that met before the
+edit still meet after it, and the rest of the unmoved line stays where it was. Anchor rows of the
+moved lines themselves that share a vertex with a handle row follow that handle the same way.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+__all__ = ["JUNCTION_RADIUS", "JUNCTION_LENGTH", "Junctions", "junction_displacements"]
+
+JUNCTION_RADIUS = 1.5  # h: an unmoved point this close to a moved one is at a junction
+JUNCTION_LENGTH = 6.0  # h: the unmoved line bends back to its place over this arc length
+
+
+@dataclass
+class Junctions:
+    offset: np.ndarray  # (p, 3) displacement added to the anchors' targets (0 for the others)
+    n_points: int  # anchor points that follow a moved line
+    n_lines: int  # unmoved lines that bend at a junction
+    n_shared: int  # anchor rows that shared a vertex with a handle row
+
+
+def _arc_length(P: np.ndarray, closed: bool) -> tuple[np.ndarray, float]:
+    seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+    s = np.r_[0.0, np.cumsum(seg)]
+    total = s[-1] + (float(np.linalg.norm(P[-1] - P[0])) if closed else 0.0)
+    return s, total
+
+
+def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[np.ndarray, np.ndarray]:
+    """(distance along the line from every point to its nearest junction, that junction's index)."""
+    d = np.abs(s[:, None] - sj[None, :])
+    if closed:
+        d = np.minimum(d, total - d)
+    k = np.argmin(d, axis=1)
+    return d[np.arange(len(s)), k], k
+
+
+def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length):
+    """(p, 3) offsets: every anchor of a line with junctions takes its nearest junction's source
+    displacement (along the line) times the cosine falloff; (p,) bool points that moved."""
+    p = len(rest)
+    offset = np.zeros((p, 3))
+    for c in np.unique(curves[is_j]):  # one pass per line that meets a moved one
+        pts = np.flatnonzero((curves == c) & anchor)
+        cl = bool(closed[c]) if closed is not None and c < len(closed) else False
+        s, total = _arc_length(rest[pts], cl and len(pts) == int((curves == c).sum()))
+        jl = np.flatnonzero(is_j[pts])
+        dist, k = _along(s, s[jl], total, cl)
+        fall = np.where(dist < length * h, 0.5 * (1.0 + np.cos(np.pi * np.minimum(dist / (length * h), 1.0))), 0.0)
+        offset[pts] = fall[:, None] * src[pts[jl]][k]
+    return offset
+
+
+def _vertex_conflicts(idx, w, moved, disp, offset, h):
+    """Anchor rows that share a vertex with a row asking for a larger, different displacement:
+    (p,) bool, and the displacement each should take (that of the vertex's largest row)."""
+    p = len(idx)
+    want = np.where(moved[:, None], disp, offset)
+    size = np.linalg.norm(want, axis=1)
+    used = w != 0
+    rv, rr = idx[used], np.repeat(np.arange(p), used.sum(axis=1))
+    order = np.argsort(size[rr], kind="stable")
+    best = np.full(int(idx.max()) + 1, -1, np.int64)
+    best[rv[order]] = rr[order]  # the largest displacement asked of every vertex
+    b = best[rv]
+    bad = (~moved[rr]) & (size[b] > size[rr]) & (np.linalg.norm(want[b] - want[rr], axis=1) > 1e-6 * h)
+    out = np.zeros(p, bool)
+    out[rr[bad]] = True
+    target = np.zeros((p, 3))
+    target[rr[bad]] = want[b[bad]]
+    return out, target
+
+
+def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarray, w: np.ndarray,
+                           moved: np.ndarray, curve_of_point: np.ndarray, closed: np.ndarray | None, h: float, *,
+                           radius: float = JUNCTION_RADIUS, length: float = JUNCTION_LENGTH,
+                           passes: int = 4) -> Junctions:
+    """Displacements that make the anchors agree with the moved points (see the module docstring).
+
+    ``idx``, ``w`` (p, k) are the points' constraint rows, ``moved`` (p,) the handles, ``closed``
+    (c,) which curves are closed (default: none). A line that bends can meet a third line at a
+    shared vertex (a corner); that line then bends too: up to ``passes`` rounds."""
+    p = len(rest)
+    if not moved.any() or moved.all():
+        return Junctions(np.zeros((p, 3)), 0, 0, 0)
+    disp = position - rest
+    hi = np.flatnonzero(moved)
+    curves = np.asarray(curve_of_point, np.int64)
+    anchor = ~moved
+    near_d, near_k = cKDTree(rest[hi]).query(rest, distance_upper_bound=radius * h)
+    is_j = anchor & np.isfinite(near_d)
+    src = np.zeros((p, 3))
+    src[is_j] = disp[hi[near_k[is_j]]]
+    offset = np.zeros((p, 3))
+    shared = np.zeros(p, bool)
+    for _ in range(passes):
+        conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h)
+        shared |= conf & ~is_j
+        new = conf & ~(is_j & (np.linalg.norm(src - target, axis=1) <= 1e-6 * h))
+        if not new.any() and _ > 0:
+            break
+        is_j |= conf
+        src[conf] = target[conf]
+        offset = _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length)
+    moved_curve = np.zeros(curves.max() + 1, bool)
+    moved_curve[curves[moved]] = True
+    follow = np.linalg.norm(offset, axis=1) > 0
+    bent = np.unique(curves[follow])
+    return Junctions(offset, int(follow.sum()), int((~moved_curve[bent]).sum()), int(shared.sum()))
