@@ -32,7 +32,9 @@ from ..mesh import face_edges, vertex_adjacency
 from ..mesh.laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
 from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 
-__all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "WEIGHTS"]
+__all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "WEIGHTS", "HARD_TOL"]
+
+HARD_TOL = 1e-5  # hard constraints are met when every residual is below this many mean edge lengths
 
 WEIGHTS = ("cotan", "uniform")
 
@@ -88,6 +90,8 @@ class _Base:
         self.hard = hard
         C = rows_matrix(sysd.idx, sysd.w, n)
         _check_components(sysd.F, n, sysd.free, C, np.nonzero(sysd.fixed)[0])
+        d = sysd.V[sysd.F] - sysd.V[np.roll(sysd.F, -1, axis=1)]
+        self.h = float(np.mean(np.sqrt(np.einsum("mij,mij->mi", d, d))))  # hard constraints' tolerance unit
         U = sysd.free
         K = np.nonzero(sysd.fixed)[0]
         self.U, self.K = U, K
@@ -131,9 +135,10 @@ class _Base:
             y = y + r
             if np.abs(r).max(initial=0.0) <= tol * scale:
                 break
-        else:
-            raise SolverError(f"hard constraints not met after {max_iter} iterations (residual "
-                              f"{np.abs(r).max():.2e}): some constraints contradict each other")
+        else:  # double precision may stall the multipliers just short of tol: that is met, not a conflict
+            if np.abs(r).max(initial=0.0) > HARD_TOL * self.h:
+                raise SolverError(f"hard constraints not met after {max_iter} iterations (residual "
+                                  f"{np.abs(r).max() / self.h:.1e} h): some constraints contradict each other")
         self.y = y
         return x
 

@@ -23,7 +23,9 @@ from scipy.spatial import cKDTree
 
 __all__ = ["JUNCTION_RADIUS", "JUNCTION_LENGTH", "Junctions", "junction_displacements"]
 
-JUNCTION_RADIUS = 1.5  # h: an unmoved point this close to a moved one is at a junction
+JUNCTION_RADIUS = 3.0  # h: an unmoved point this close to a moved one is at a junction (measured on the
+#: shared fandisk: at 1.5 h the smooth fillet lines 2.4-3.3 h beside a moved crease stay anchored and the
+#: cotangent Laplacian folds 10 triangles between them; at 3 h neither method folds)
 JUNCTION_LENGTH = 6.0  # h: the unmoved line bends back to its place over this arc length
 
 

@@ -41,3 +41,43 @@ def test_fandisk_sharp_creases_are_covered():
     P = np.concatenate([ln.points for ln in res.lines])
     covered = np.mean(cKDTree(P).query(mid)[0] <= m.h)
     assert covered >= 0.9, covered
+
+
+def _vertex_pairs(ln):
+    """The mesh edges between consecutive points of a crease line (points sit on vertices)."""
+    vid = np.where(ln.t == 0, ln.edges[:, 0], ln.edges[:, 1])
+    pairs = np.stack([vid[:-1], vid[1:]], 1)
+    if ln.closed:
+        pairs = np.vstack([pairs, [vid[-1], vid[0]]])
+    return np.sort(pairs, axis=1)
+
+
+@needs_shared
+def test_fandisk_creases_are_exact_connected_lines():
+    V, faces = read_mesh(MESHES / "libigl_fandisk.off")
+    m = prepare_mesh(V, faces)
+    from core.lines.creases import crease_edges
+
+    _, dih, convex = crease_edges(m, 180.0)
+    res = extract_feature_lines(V, faces)
+    creases = [ln for ln in res.lines if ln.crease]
+    n = len(m.V)
+    keys = m.E[:, 0] * n + m.E[:, 1]
+    on = np.zeros(len(m.E), bool)
+    for ln in creases:
+        k = _vertex_pairs(ln) @ [n, 1]
+        pos = np.searchsorted(keys, k)
+        assert (keys[pos] == k).all()  # consecutive points are joined by a mesh edge
+        assert np.allclose(ln.points, m.V[np.where(ln.t == 0, ln.edges[:, 0], ln.edges[:, 1])])  # distance 0
+        assert (convex[pos] == (ln.kind == "ridge")).all()  # convex creases are ridges, concave valleys
+        on[pos] = True
+    sharp = dih > 40
+    assert on[sharp].mean() >= 0.97, on[sharp].mean()
+    assert (sharp & ~convex).sum() > 50 and on[sharp & ~convex].all()
+    # the network is connected at its corners: no short line ends within 1 h of another line's end
+    ends = [(i, ln.points[j]) for i, ln in enumerate(res.lines) if not ln.closed for j in (0, -1)]
+    for i, p in ends:
+        if res.lines[i].length < 3 * m.h:
+            others = [q for k, q in ends if k != i]
+            d = np.linalg.norm(np.asarray(others) - p, axis=1)
+            assert not ((d > 0) & (d < m.h)).any()
