@@ -52,7 +52,8 @@ def build_curves(name: str, lines, mesh_obj: bpy.types.Object, topology: str) ->
     sizes = [len(ln.points) for ln in lines]
     if sizes:
         cv.add_curves(sizes)
-        cv.set_types(type="POLY")
+        if hasattr(cv, "set_types"):  # Blender 4.3+; 4.2 LTS: set_poly_by_operator, once the object exists
+            cv.set_types(type="POLY")
         P, edges, t, _ = stack_lines(lines)
         P, edges, t = P.astype(np.float32), edges.astype(np.int32), t.astype(np.float32)
         cv.attributes["position"].data.foreach_set("vector", P.ravel())
@@ -93,7 +94,38 @@ def write_feature_object(context, mesh_obj: bpy.types.Object, lines, topology: s
         ob.data = cv
         if old.users == 0:
             bpy.data.hair_curves.remove(old)
+    if not hasattr(cv, "set_types") and len(cv.curves):
+        set_poly_by_operator(context, ob)
     return ob
+
+
+def set_poly_by_operator(context, ob: bpy.types.Object) -> None:
+    """Blender 4.2 LTS has no ``Curves.set_types`` (and writing the ``curve_type`` attribute by hand
+    corrupts memory there): make every curve a poly curve with the Edit Mode operator, whose poll
+    needs ``ob`` really active (a context override is not enough); the active object, its mode
+    and the selection are restored."""
+    vl = context.view_layer
+    prev, selected = vl.objects.active, [o for o in context.selected_objects]
+    prev_mode = prev.mode if prev is not None else "OBJECT"
+    if prev_mode != "OBJECT":
+        bpy.ops.object.mode_set(mode="OBJECT")
+    for o in selected:
+        o.select_set(False)
+    vl.objects.active = ob
+    ob.select_set(True)
+    try:
+        bpy.ops.object.mode_set(mode="EDIT")
+        bpy.ops.curves.select_all(action="SELECT")
+        bpy.ops.curves.curve_type_set(type="POLY")
+        bpy.ops.curves.select_all(action="DESELECT")
+    finally:
+        bpy.ops.object.mode_set(mode="OBJECT")
+        ob.select_set(False)
+        for o in selected:
+            o.select_set(True)
+        vl.objects.active = prev
+        if prev is not None and prev_mode != "OBJECT":
+            bpy.ops.object.mode_set(mode=prev_mode)
 
 
 # ---------------------------------------------------------------- reading

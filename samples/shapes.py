@@ -106,7 +106,8 @@ def gaussian_bump(n: int, height: float = 0.3, sigma: float = 0.25, radius: floa
     F = Delaunay(xy).simplices.astype(np.int64)
     # drop slivers on the convex-hull rim
     P = xy[F]
-    c = np.cross(P[:, 1] - P[:, 0], P[:, 2] - P[:, 0])
+    u, v = P[:, 1] - P[:, 0], P[:, 2] - P[:, 0]
+    c = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]  # 2-D cross product (np.cross takes 3-vectors only in NumPy 2)
     F[c < 0] = F[c < 0][:, ::-1]
     e = np.linalg.norm(P - np.roll(P, -1, axis=1), axis=2)
     area = 0.5 * np.abs(c)
