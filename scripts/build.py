@@ -1,7 +1,12 @@
-"""Build one extension zip per platform with Blender's own builder.
+"""Build one extension zip per platform and per Blender Python with Blender's own builder.
 
     python scripts/build.py                      # all platforms, cp311 + cp313; updates the manifest
     python scripts/build.py --platforms linux-x64 --out /tmp/x   # one platform, manifest untouched
+    python scripts/build.py --pythons 3.11       # only the zips for Blender 4.2 - 5.0
+
+Blender 4.2 - 5.0 run Python 3.11, Blender 5.1 and newer Python 3.13. Each zip holds only the
+wheels of its Python and declares the Blender versions that run it (``BLENDERS``), so no
+Blender is offered a wheel it cannot load (4.2.0's installer ignores wheel Python tags).
 
 Wheels of the runtime dependencies (``RUNTIME`` below, pinned as in requirements.txt) are
 downloaded with pip into the git-ignored ``wheels/``; numpy is never bundled (Blender ships it).
@@ -24,6 +29,8 @@ ROOT = Path(__file__).resolve().parents[1]
 PACKAGE_FILES = ["__init__.py", "blender_manifest.toml", "core", "operators", "panels"]
 RUNTIME = ["scipy", "cholespy"]
 PYTHONS = ["3.11", "3.13"]
+#: Blender versions per Python: (blender_version_min, blender_version_max (exclusive) or None)
+BLENDERS = {"3.11": ("4.2.0", "5.1.0"), "3.13": ("5.1.0", None)}
 #: pip --platform tags per Blender platform (the lowest OS each wheel set supports)
 PLATFORM_TAGS = {
     "linux-x64": ["manylinux_2_28_x86_64", "manylinux_2_17_x86_64", "manylinux2014_x86_64"],
@@ -40,11 +47,11 @@ def pinned(name: str) -> str:
     raise SystemExit(f"{name} is not pinned in requirements.txt")
 
 
-def download_wheels(platforms: list[str], wheels_dir: Path) -> list[Path]:
+def download_wheels(platforms: list[str], wheels_dir: Path, pythons: list[str]) -> list[Path]:
     wheels_dir.mkdir(exist_ok=True)
     got: list[Path] = []
     for plat in platforms:
-        for py in PYTHONS:
+        for py in pythons:
             for req in map(pinned, RUNTIME):
                 tmp = wheels_dir / f".dl-{plat}-{py}"
                 shutil.rmtree(tmp, ignore_errors=True)
@@ -61,22 +68,29 @@ def download_wheels(platforms: list[str], wheels_dir: Path) -> list[Path]:
     return sorted(set(got))
 
 
-def manifest_with(text: str, wheels: list[str], platforms: list[str] | None = None) -> str:
+def manifest_with(text: str, wheels: list[str], platforms: list[str] | None = None,
+                  blenders: tuple[str, str | None] | None = None) -> str:
     block = "wheels = [\n" + "".join(f'  "{w}",\n' for w in wheels) + "]"
     text = re.sub(r"(?ms)^wheels = \[.*?^\]", block, text)
     if platforms is not None:
         text = re.sub(r"(?m)^platforms = .*$", "platforms = [" + ", ".join(f'"{p}"' for p in platforms) + "]",
                       text)
+    if blenders is not None:
+        lo, hi = blenders
+        text = re.sub(r"(?m)^blender_version_max = .*\n", "", text)
+        text = re.sub(r"(?m)^blender_version_min = .*$", f'blender_version_min = "{lo}"' +
+                      (f'\nblender_version_max = "{hi}"' if hi else ""), text)
     return text
 
 
-def build(platforms: list[str], out: Path, *, update_manifest: bool) -> list[Path]:
-    wheels = download_wheels(platforms, ROOT / "wheels")
-    rel = [f"./wheels/{w.name}" for w in wheels]
-    manifest = (ROOT / "blender_manifest.toml").read_text()
-    if update_manifest:
-        (ROOT / "blender_manifest.toml").write_text(manifest_with(manifest, rel))
-    stage = ROOT / "build" / "stage" / "crestline"
+def _wheel_python(name: str) -> str:
+    """'3.11' or '3.13' from a wheel's Python tag (cp311, cp312-abi3 counts as 3.13's)."""
+    tag = name.split("-")[2]
+    return "3.11" if tag == "cp311" else "3.13"
+
+
+def _stage(wheels: list[Path], rel: list[str], manifest: str, platforms: list[str], py: str) -> Path:
+    stage = ROOT / "build" / f"stage-py{py.replace('.', '')}" / "crestline"
     shutil.rmtree(stage, ignore_errors=True)
     stage.mkdir(parents=True)
     for name in PACKAGE_FILES:
@@ -86,9 +100,20 @@ def build(platforms: list[str], out: Path, *, update_manifest: bool) -> list[Pat
         else:
             shutil.copy2(src, stage / name)
     (stage / "wheels").mkdir()
-    for w in wheels:
+    mine = [(w, r) for w, r in zip(wheels, rel, strict=True) if _wheel_python(w.name) == py]
+    for w, _ in mine:
         shutil.copy2(w, stage / "wheels" / w.name)
-    (stage / "blender_manifest.toml").write_text(manifest_with(manifest, rel, platforms))
+    (stage / "blender_manifest.toml").write_text(
+        manifest_with(manifest, [r for _, r in mine], platforms, BLENDERS[py]))
+    return stage
+
+
+def build(platforms: list[str], out: Path, *, update_manifest: bool, pythons: list[str] = PYTHONS) -> list[Path]:
+    wheels = download_wheels(platforms, ROOT / "wheels", pythons)
+    rel = [f"./wheels/{w.name}" for w in wheels]
+    manifest = (ROOT / "blender_manifest.toml").read_text()
+    if update_manifest:
+        (ROOT / "blender_manifest.toml").write_text(manifest_with(manifest, rel))
     out.mkdir(parents=True, exist_ok=True)
     import bpy  # noqa: F401  (puts Blender's scripts on sys.path)
 
@@ -100,10 +125,18 @@ def build(platforms: list[str], out: Path, *, update_manifest: bool) -> list[Pat
     version = tomllib.loads(manifest)["version"]
     for old in out.glob(f"crestline-{version}-*.zip"):
         old.unlink()
-    rc = bl_extension_cli.cli_extension_handler(
-        ["build", "--source-dir", str(stage), "--output-dir", str(out), "--split-platforms"])
-    if rc != 0:
-        raise SystemExit(f"extension build failed ({rc})")
+    for py in pythons:  # one set of zips per Blender Python, named after it
+        stage = _stage(wheels, rel, manifest, platforms, py)
+        tmp = out / f".py{py.replace('.', '')}"
+        shutil.rmtree(tmp, ignore_errors=True)
+        tmp.mkdir(parents=True)
+        rc = bl_extension_cli.cli_extension_handler(
+            ["build", "--source-dir", str(stage), "--output-dir", str(tmp), "--split-platforms"])
+        if rc != 0:
+            raise SystemExit(f"extension build failed ({rc})")
+        for z in tmp.glob(f"crestline-{version}-*.zip"):
+            z.rename(out / f"{z.stem}-py{py.replace('.', '')}.zip")
+        shutil.rmtree(tmp, ignore_errors=True)
     return sorted(out.glob(f"crestline-{version}-*.zip"))
 
 
@@ -111,12 +144,17 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--platforms", default=",".join(PLATFORM_TAGS), help="comma-separated Blender platforms")
     ap.add_argument("--out", default=str(ROOT / "dist"))
+    ap.add_argument("--pythons", default=",".join(PYTHONS), help="Blender Pythons to build for (3.11, 3.13)")
     a = ap.parse_args(argv)
     platforms = [p for p in a.platforms.split(",") if p]
     unknown = set(platforms) - set(PLATFORM_TAGS)
     if unknown:
         raise SystemExit(f"unknown platforms {sorted(unknown)}; choose from {list(PLATFORM_TAGS)}")
-    zips = build(platforms, Path(a.out), update_manifest=set(platforms) == set(PLATFORM_TAGS))
+    pythons = [p for p in a.pythons.split(",") if p]
+    if set(pythons) - set(PYTHONS):
+        raise SystemExit(f"unknown Pythons {sorted(set(pythons) - set(PYTHONS))}; choose from {PYTHONS}")
+    zips = build(platforms, Path(a.out), update_manifest=set(platforms) == set(PLATFORM_TAGS) and
+                 set(pythons) == set(PYTHONS), pythons=pythons)
     for z in zips:
         print(f"{z.stat().st_size / 2**20:8.1f} MiB  {z}")
     return 0
