@@ -1,6 +1,34 @@
-"""Shared operator plumbing: option sets declared once, scene defaults copied on invoke."""
+"""Shared operator plumbing: option sets declared once, scene defaults copied on invoke, polls."""
 
 from __future__ import annotations
+
+ROLE = "crestline_features"  # custom property marking a feature object (as feature_io.ROLE)
+
+
+def _say(cls, text: str) -> bool:
+    if hasattr(cls, "poll_message_set"):
+        cls.poll_message_set(text)
+    return False
+
+
+def poll_mesh(cls, context) -> bool:
+    """Active object is a mesh."""
+    ob = context.active_object
+    return (ob is not None and ob.type == "MESH") or _say(cls, "Select a mesh object")
+
+
+def poll_lines(cls, context) -> bool:
+    """Active object is a mesh (with feature lines, checked when run) or a feature object."""
+    ob = context.active_object
+    if ob is not None and (ob.type == "MESH" or (ob.type == "CURVES" and ob.get(ROLE))):
+        return True
+    return _say(cls, "Select a mesh with feature lines, or its feature object")
+
+
+def poll_curves(cls, context) -> bool:
+    """Active object is a Curves object."""
+    ob = context.active_object
+    return (ob is not None and ob.type == "CURVES") or _say(cls, "Select the feature curves (a Curves object)")
 
 
 def with_props(props: dict):
@@ -24,7 +52,7 @@ class SceneDefaults:
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def invoke(self, context, event):
         s = getattr(context.scene, "crestline", None)

@@ -18,6 +18,7 @@ from ..core import CrestlineError
 from ..core.editing.lines import add_feature, edit_feature
 from ..core.mesh import chain_edges
 from . import feature_io, mesh_io, shape_keys
+from .common import poll_lines
 from .curvature_run import KIND_NAMES, Progress, line_choice, read_bound, report_solve
 
 
@@ -31,7 +32,7 @@ class _LineEdit:
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def extra(self) -> dict:
         return {}
@@ -103,7 +104,7 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def _drawn(self, context, mesh_obj, fo):
         """(points in mesh space (q, 3), curve index in the feature object or None): a selected

@@ -14,6 +14,7 @@ from ..core import CrestlineError
 from ..core.editing.regions import edit_region, planarize_enclosing_lines
 from ..core.lines.segmentation import segment_by_lines
 from . import feature_io, mesh_io, region_io, shape_keys
+from .common import poll_lines
 from .curvature_run import Progress, report_solve
 
 
@@ -28,7 +29,7 @@ class _RegionEdit:
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def factor_value(self) -> float:
         return 1.0

@@ -9,7 +9,7 @@ import time
 
 from ..core import CrestlineError, extract_feature_lines
 from . import feature_io, mesh_io
-from .common import SceneDefaults, with_props
+from .common import SceneDefaults, poll_mesh, with_props
 
 MODE_ITEMS = [
     ("salient", "Salient", "Salient ridges and valleys (Zhou et al. 2011)"),
@@ -63,6 +63,10 @@ class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
     bl_label = "Extract Feature Lines"
     bl_options = {"REGISTER", "UNDO"}
     option_names = OPTION_NAMES
+
+    @classmethod
+    def poll(cls, context):
+        return poll_mesh(cls, context)
 
     def execute(self, context):
         t0 = time.perf_counter()

@@ -12,6 +12,7 @@ import numpy as np
 from ..core import CrestlineError
 from ..core.lines import adjust
 from . import deform, feature_io, mesh_io, shape_keys
+from .common import poll_curves
 from .restore import restore_key
 
 
@@ -33,8 +34,7 @@ def _adjust_operator(name: str, label: str, fn, doc: str):
 
         @classmethod
         def poll(cls, context):
-            ob = context.active_object
-            return ob is not None and ob.type == "CURVES"
+            return poll_curves(cls, context)
 
         def execute(self, context):
             ob = context.active_object

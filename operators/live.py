@@ -1,32 +1,43 @@
-"""The live preview: every edit of a feature object re-solves the deformation of its mesh
-(depsgraph_update_post), reusing the cached factorisation."""
+"""The live preview: edits of a feature object re-solve the deformation of its mesh, reusing
+the cached factorisation, without blocking the UI.
+
+The depsgraph handler only notes which feature curves moved (a hash of their positions: a
+few milliseconds however big the mesh); a timer then solves the latest state of each, once,
+however many edits arrived in between (``flush``). Headless Blender runs no timers: there the
+handler flushes at once. ``STATUS`` holds, per feature object, the last solve's time, fold-overs
+and handle error, or the error that switched Live off; the Deform panel shows it.
+"""
 
 from __future__ import annotations
 
 import bpy
 from bpy.app.handlers import persistent
 
+import time
+
 from ..core import CrestlineError
 from ..core.linalg.cache import DEFAULT_CACHE
-from . import feature_io
+from . import feature_io, mesh_io
 from .deform import OPTION_NAMES, run
 
-# ---------------------------------------------------------------- live preview
+DELAY = 0.03  # seconds between an edit and its solve; edits within it are solved once
+
+LIVE_STATS = {"updates": 0, "errors": 0, "last_error": "", "handler_ms": 0.0}
+STATUS: dict[str, dict] = {}  # feature object name -> {"ok", "text", "seconds", ...}
+_pending: dict[str, str] = {}  # feature object name -> scene name, edits waiting for a solve
+_last_positions: dict[str, int] = {}  # feature data name -> hash of the positions last solved
+_live_anchors: dict = {}  # anchor vertices per (mesh, group, topology) while live
 _busy = False
 
-LIVE_STATS = {"updates": 0, "errors": 0, "last_error": ""}
-
-_last_positions: dict[str, int] = {}  # feature data name -> hash of the positions last solved
-
-_live_anchors: dict = {}  # anchor vertices per (mesh, group, topology) while live
 
 def _settings(scene):
     return getattr(scene, "crestline", None)
 
+
 @persistent
 def live_update(scene, depsgraph):
-    """depsgraph_update_post: re-solve when a feature object of a live scene changed."""
-    global _busy
+    """depsgraph_update_post: note the feature objects of a live scene whose points moved."""
+    t0 = time.perf_counter()
     s = _settings(scene)
     if _busy or s is None or not s.live:
         return
@@ -37,54 +48,112 @@ def live_update(scene, depsgraph):
             changed.add(idt.name)
     if not changed:
         return
+    for ob in scene.objects:
+        if ob.type == "CURVES" and ob.get(feature_io.ROLE) and ob.data.name in changed:
+            sig = feature_io.positions_signature(ob.data)
+            if _last_positions.get(ob.data.name) != sig:  # selection or mode changes move nothing
+                _last_positions[ob.data.name] = sig
+                _pending[ob.name] = scene.name
+    LIVE_STATS["handler_ms"] = 1e3 * (time.perf_counter() - t0)
+    if _pending:
+        if bpy.app.background:
+            flush()
+        elif not bpy.app.timers.is_registered(_timer):
+            bpy.app.timers.register(_timer, first_interval=DELAY)
+
+
+def _timer():
+    flush()
+    return None  # once; the next edit registers it again
+
+
+def flush() -> None:
+    """Solve the latest state of every feature object edited since the last flush."""
+    global _busy
+    if _busy:
+        return
     _busy = True
     try:
-        for ob in scene.objects:
-            if ob.type == "CURVES" and ob.get(feature_io.ROLE) and ob.data.name in changed:
-                mesh_obj = ob.data.surface
-                if mesh_obj is None:
-                    continue
-                sig = feature_io.positions_signature(ob.data)
-                if _last_positions.get(ob.data.name) == sig:
-                    continue  # selection or mode change: nothing moved since the last solve
-                _last_positions[ob.data.name] = sig
-                try:
-                    run(bpy.context, mesh_obj, ob, {k: getattr(s, k) for k in OPTION_NAMES}, require_moved=False,
-                        anchor_cache=_live_anchors)
-                    LIVE_STATS["updates"] += 1
-                except CrestlineError as ex:
-                    LIVE_STATS["errors"] += 1
-                    LIVE_STATS["last_error"] = str(ex)
+        while _pending:
+            name, scene_name = _pending.popitem()
+            ob, scene = bpy.data.objects.get(name), bpy.data.scenes.get(scene_name)
+            s = _settings(scene) if scene is not None else None
+            if ob is None or s is None or not s.live:
+                continue
+            _solve(ob, s)
     finally:
         _busy = False
 
-def live_toggled(_settings, _context) -> None:
-    """Toggling Live starts afresh: the anchor group and positions are read again."""
+
+def _solve(ob, s) -> None:
+    t0 = time.perf_counter()
+    try:
+        mesh_obj = ob.data.surface
+        if mesh_obj is None:
+            raise mesh_io.MeshInputError(f"'{ob.name}' is not bound to a mesh any more")
+        res = run(bpy.context, mesh_obj, ob, {k: getattr(s, k) for k in OPTION_NAMES}, require_moved=False,
+                  anchor_cache=_live_anchors)
+    except (CrestlineError, mesh_io.MeshInputError) as ex:
+        LIVE_STATS["errors"] += 1
+        LIVE_STATS["last_error"] = str(ex)
+        STATUS[ob.name] = {"ok": False, "text": f"Live switched off: {ex}"}
+        s.live = False  # visible in the panel, with the reason
+        return
+    LIVE_STATS["updates"] += 1
+    q = res.quality
+    STATUS[ob.name] = {"ok": True, "seconds": time.perf_counter() - t0, "foldovers": q["foldovers"],
+                       "text": f"{1e3 * (time.perf_counter() - t0):.0f} ms, fold-overs {q['foldovers']}, "
+                               f"handle error {res.handle_error / res.h:.3f} h"}
+
+
+def status_text(ob) -> tuple[bool, str] | None:
+    """(ok, text) of the last live solve of the feature object ``ob``, if any."""
+    st = STATUS.get(ob.name) if ob is not None else None
+    return None if st is None else (st["ok"], st["text"])
+
+
+def live_toggled(settings, _context) -> None:
+    """Toggling Live starts afresh: the anchor group and positions are read again; switching it
+    on keeps the last error visible until the next solve."""
     _live_anchors.clear()
     _last_positions.clear()
+    _pending.clear()
+    if settings.live:
+        for k in [k for k, v in STATUS.items() if v.get("ok")]:
+            del STATUS[k]
+
 
 @persistent
 def on_load(*_args):
     DEFAULT_CACHE.clear()
     _last_positions.clear()
     _live_anchors.clear()
+    _pending.clear()
+    STATUS.clear()
     arm_live()
+
 
 def arm_live():
     if live_update not in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.append(live_update)
 
+
 def disarm_live():
     while live_update in bpy.app.handlers.depsgraph_update_post:
         bpy.app.handlers.depsgraph_update_post.remove(live_update)
+    if bpy.app.timers.is_registered(_timer):
+        bpy.app.timers.unregister(_timer)
+
 
 def register():
     arm_live()
     if on_load not in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.append(on_load)
 
+
 def unregister():
     disarm_live()
     while on_load in bpy.app.handlers.load_post:
         bpy.app.handlers.load_post.remove(on_load)
     DEFAULT_CACHE.clear()
+    STATUS.clear()

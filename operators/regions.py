@@ -11,6 +11,7 @@ import numpy as np
 from ..core import CrestlineError
 from ..core.lines.segmentation import segment_by_lines
 from . import feature_io, mesh_io, region_io
+from .common import poll_lines, poll_mesh
 
 
 class MESH_OT_crestline_segment(bpy.types.Operator):
@@ -27,7 +28,7 @@ class MESH_OT_crestline_segment(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def execute(self, context):
         try:
@@ -55,8 +56,7 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        ob = context.active_object
-        return ob is not None and ob.type == "MESH"
+        return poll_mesh(cls, context)
 
     def _chosen_faces(self, ob) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
         """(faces to select (m,) bool, region indices, fresh regions to store or None). Segments

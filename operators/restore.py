@@ -15,6 +15,7 @@ from ..core.editing.restore import restore_curvature
 from ..core.lines.segmentation import segment_by_lines
 from ..core.mesh import interior_vertices
 from . import feature_io, mesh_io, shape_keys
+from .common import poll_lines
 from .curvature_run import Progress, report_solve
 
 
@@ -46,7 +47,7 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        return context.active_object is not None
+        return poll_lines(cls, context)
 
     def _active(self, mesh_obj, fo, V, F, polys, tri_src):
         """(n,) bool: the vertices all of whose triangles lie in the selected faces' regions."""

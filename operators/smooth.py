@@ -14,7 +14,7 @@ from ..core import CrestlineError
 from ..core.deform.constraints import constraints_from_curves
 from ..core.smoothing import PAPER_PRESET, smooth_keeping_lines
 from . import feature_io, mesh_io, shape_keys
-from .common import SceneDefaults, with_props
+from .common import SceneDefaults, poll_curves, with_props
 
 WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
 METHOD_ITEMS = [
@@ -104,8 +104,7 @@ class CURVES_OT_crestline_set_smooth_weights(bpy.types.Operator):
 
     @classmethod
     def poll(cls, context):
-        ob = context.active_object
-        return ob is not None and ob.type == "CURVES"
+        return poll_curves(cls, context)
 
     def execute(self, context):
         cv = context.active_object.data

@@ -90,6 +90,12 @@ class VIEW3D_PT_crestline_deform(bpy.types.Panel):
         row = layout.row(align=True)
         operator_with(row, "mesh.crestline_deform", "MOD_SIMPLEDEFORM", s, deform.OPTION_NAMES)
         row.prop(s, "live", toggle=True, icon="PLAY" if not s.live else "PAUSE")
+        ob = context.active_object
+        fo = ob if ob is not None and ob.type == "CURVES" and ob.get(feature_io.ROLE) else (
+            feature_io.find_feature_object(ob) if ob is not None and ob.type == "MESH" else None)
+        st = live.status_text(fo)
+        if st is not None:
+            layout.label(text=st[1], icon="INFO" if st[0] else "ERROR")
 
 
 class VIEW3D_PT_crestline_smooth(bpy.types.Panel):

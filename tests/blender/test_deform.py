@@ -3,6 +3,7 @@
 import bpy
 
 import importlib
+import re
 
 import numpy as np
 import pytest
@@ -121,6 +122,25 @@ def test_live_preview_three_edits_one_factorisation(bumps, addon):
     assert n_updates == 3, live.LIVE_STATS
     assert zs[0] < zs[1] < zs[2]
     assert cache.misses == 1 and cache.hits == 2  # only the first edit factorised
+    ok, text = live.status_text(fo)
+    assert ok and re.search(r"\d+ ms, fold-overs \d+, handle error", text), text
+
+
+def test_live_preview_error_shows_in_the_status_and_switches_live_off(bumps, addon):
+    ob, fo = bumps
+    live = importlib.import_module(addon + ".operators.live")
+    scene = bpy.context.scene
+    bpy.context.view_layer.objects.active = fo
+    scene.crestline.live = True
+    P = np.empty(len(fo.data.points) * 3, np.float32)
+    fo.data.attributes["position"].data.foreach_get("vector", P)
+    P[0] = np.nan  # an edit Live cannot solve
+    fo.data.attributes["position"].data.foreach_set("vector", P)
+    fo.data.update_tag()
+    bpy.context.view_layer.update()  # one update
+    ok, text = live.status_text(fo)
+    assert not ok and "Live switched off" in text and "NaN" in text
+    assert not scene.crestline.live
 
 
 def test_clear_errors(bumps):

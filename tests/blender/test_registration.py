@@ -29,7 +29,7 @@ def test_non_mesh_object_is_a_clear_error():
     cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
     bpy.context.scene.collection.objects.link(cam)
     bpy.context.view_layer.objects.active = cam
-    with pytest.raises(RuntimeError, match="camera object; Crestline needs a mesh"):
+    with pytest.raises(RuntimeError, match="poll"):  # greyed out, with the reason as the poll message
         bpy.ops.mesh.crestline_extract()
 
 
@@ -56,6 +56,54 @@ def test_menus_carry_the_operators(addon):
     import importlib
 
     ops = importlib.import_module(addon + ".operators")
-    assert ops.menu_object in bpy.types.VIEW3D_MT_object._dyn_ui_initialize()
-    assert ops.menu_object in bpy.types.VIEW3D_MT_edit_mesh._dyn_ui_initialize()
+    for menu in ("VIEW3D_MT_object", "VIEW3D_MT_edit_mesh", "VIEW3D_MT_object_context_menu",
+                 "VIEW3D_MT_edit_mesh_context_menu"):
+        assert ops.menu_object in getattr(bpy.types, menu)._dyn_ui_initialize(), menu
     assert ops.menu_curves in bpy.types.VIEW3D_MT_edit_curves._dyn_ui_initialize()
+    # one Crestline submenu each, holding the operators (not a flat list in Blender's menus)
+    assert hasattr(bpy.types, "VIEW3D_MT_crestline") and hasattr(bpy.types, "VIEW3D_MT_crestline_curves")
+    from types import SimpleNamespace
+
+    class Layout:  # records what a menu's draw puts in it
+        def __init__(self):
+            self.ops = []
+
+        def operator(self, idname, **_kw):
+            self.ops.append(idname)
+
+        def separator(self):
+            pass
+
+    drawn = set()
+    for menu, mode in ((ops.VIEW3D_MT_crestline, "EDIT_MESH"), (ops.VIEW3D_MT_crestline_curves, "EDIT_CURVES")):
+        fake = SimpleNamespace(layout=Layout())
+        menu.draw(fake, SimpleNamespace(mode=mode))
+        drawn |= set(fake.layout.ops)
+    assert set(OPERATORS) <= drawn, sorted(set(OPERATORS) - drawn)
+
+
+@pytest.mark.parametrize("name", OPERATORS)
+def test_every_operator_is_greyed_out_with_a_camera_active(name):
+    cam = bpy.data.objects.new("Cam", bpy.data.cameras.new("Cam"))
+    bpy.context.scene.collection.objects.link(cam)
+    bpy.context.view_layer.objects.active = cam
+    mod, op = name.split(".")
+    assert getattr(getattr(bpy.ops, mod), op).poll() is False
+
+
+def test_register_unregister_register_leaves_one_handler_and_nothing_behind(addon):
+    import addon_utils
+
+    def ours(handlers):
+        return [f for f in handlers if getattr(f, "__module__", "").startswith(addon)]
+
+    addon_utils.disable(addon, default_set=False)
+    try:
+        assert ours(bpy.app.handlers.depsgraph_update_post) == [] and ours(bpy.app.handlers.load_post) == []
+        assert not hasattr(bpy.types.Scene, "crestline")
+        assert not hasattr(bpy.types, "VIEW3D_MT_crestline") and not hasattr(bpy.types, "MESH_OT_crestline_extract")
+    finally:
+        addon_utils.enable(addon, default_set=False)
+    assert len(ours(bpy.app.handlers.depsgraph_update_post)) == 1
+    assert len(ours(bpy.app.handlers.load_post)) == 1
+    assert hasattr(bpy.types.Scene, "crestline") and bpy.ops.mesh.crestline_extract.poll() in (True, False)
