@@ -248,6 +248,12 @@ def curve_cyclic(cv: bpy.types.Curves) -> np.ndarray:
     return _attr(cv, "cyclic", np.zeros(len(cv.curves), bool)).astype(bool)
 
 
+def curve_flags(cv, name: str) -> np.ndarray | None:
+    """(c,) bool curve attribute of the schema (e.g. crest_crease), or None when absent."""
+    out = _attr(cv, name)
+    return None if out is None else out.astype(bool)
+
+
 def curve_float(cv, name: str) -> np.ndarray | None:
     """(c,) float64 curve attribute of the schema, or None when absent."""
     out = _attr(cv, name)

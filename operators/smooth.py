@@ -6,6 +6,7 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty
 
+import math
 import time
 
 import numpy as np
@@ -18,6 +19,8 @@ from .common import SceneDefaults, poll_curves, with_props
 
 WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
 METHOD_ITEMS = [
+    ("bilateral", "Feature-Preserving", "Bilateral filtering of the face normals that never averages across a "
+                                        "feature line or a crease, then the vertices follow (Zheng et al. 2011)"),
     ("ridge", "Keep Feature Lines", "Laplacian smoothing with the feature lines as soft constraints (Hu et al.)"),
     ("laplacian", "Plain Laplacian", "Baseline: the same smoothing without the line constraints"),
     ("normal_shrink", "Normal Shrink", "Baseline: move every vertex along its normal"),
@@ -26,7 +29,13 @@ METHOD_ITEMS = [
 
 
 SMOOTH_PROPS = dict(
-    smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="ridge"),
+    smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="bilateral"),
+    smooth_feature_angle=FloatProperty(
+        name="Feature Angle", default=20.0, min=1.0, max=90.0,
+        description="Feature-Preserving: faces whose normals differ by more than about this angle (degrees) do "
+                    "not smooth into each other, so creases stay sharp; raise it to smooth more"),
+    smooth_filter_iterations=IntProperty(name="Filter Iterations", default=40, min=1, max=500,
+                                         description="Feature-Preserving: normal filtering steps"),
     smooth_omega=FloatProperty(name="Line Weight", default=1.0, min=0.0, soft_max=10.0,
                                description="Weight of the feature-line constraints (omega)"),
     smooth_lambda=FloatProperty(name="Detail", default=0.0, min=0.0, max=1.0,
@@ -40,8 +49,8 @@ SMOOTH_PROPS = dict(
         ("all", "All Lines", "Every curve of the feature object constrains"),
         ("selected", "Selected Lines", "Only the selected curves of the feature object constrain")]),
     paper_preset=BoolProperty(name="Paper Preset", default=False,
-                              description="Hu et al.'s values: line weight 0.9, detail 0, no shape "
-                                          "keeping, one solve"),
+                              description="Keep Feature Lines only: Hu et al.'s values, line weight 0.9, "
+                                          "detail 0, no shape keeping, one solve"),
 )
 smooth_props = with_props(SMOOTH_PROPS)
 OPTION_NAMES = tuple(SMOOTH_PROPS)
@@ -73,14 +82,19 @@ class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
             cc = constraints_from_curves(V, F, pts["position"][keep], pts["position"][keep], pts["edges"][keep],
                                          pts["t"][keep], cur[keep], h=h)
             opts = dict(omega=self.smooth_omega, lam=self.smooth_lambda, epsilon=self.smooth_epsilon,
-                        iterations=self.smooth_iterations)
+                        iterations=self.smooth_iterations, filter_iterations=self.smooth_filter_iterations,
+                        sigma_r=2.0 * math.sin(math.radians(self.smooth_feature_angle) / 2.0))
             if self.paper_preset:
+                if self.smooth_method != "ridge":
+                    raise CrestlineError("the Paper Preset is Hu et al.'s setting of Keep Feature Lines: choose that "
+                                         "method, or turn the preset off")
                 opts.update(PAPER_PRESET)
             # per-line weights (NaN where unset)
             line_w, line_l = feature_io.curve_float(fo.data, WEIGHT_ATTR), feature_io.curve_float(fo.data, LAMBDA_ATTR)
             res = smooth_keeping_lines(
                 V, F, idx=cc.idx, w=cc.w, point_line=cur[keep], method=self.smooth_method,
-                line_omega=line_w, line_lambda=line_l, **opts)
+                line_omega=line_w, line_lambda=line_l, barrier_lines=feature_io.curve_flags(fo.data, "crest_crease"),
+                **opts)
             shape_keys.write_shape_key(mesh_obj, shape_keys.SMOOTH_KEY, res.X)
         except (mesh_io.MeshInputError, CrestlineError) as ex:
             self.report({"ERROR"}, str(ex))

@@ -33,10 +33,11 @@ from ..lines.binding import rows_matrix
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
 from ..validation import as_indices, as_points
+from .normal_filter import SIGMA_R, denoise
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 
-SMOOTH_METHODS = ("ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
+SMOOTH_METHODS = ("bilateral", "ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
 #: Hu et al. 2014, §V: omega = 0.9, lambda = 0, no positional term, one solve
 PAPER_PRESET = {"omega": 0.9, "lam": 0.0, "epsilon": 0.0, "iterations": 1}
 
@@ -125,6 +126,41 @@ def _line_rows(idx, w, point_line, n: int):
     return idx, w, point_line
 
 
+def _cut_edges(mesh: TriMesh, idx: np.ndarray, w: np.ndarray, point_line: np.ndarray,
+               line_omega: np.ndarray | None, barrier_lines: np.ndarray | None) -> np.ndarray | None:
+    """(k,) bool over mesh.E: the edges the barrier lines' points lie on (two-vertex rows; for a
+    crease, whose points sit on vertices, the edges between consecutive points), except those of
+    lines whose per-line weight is 0."""
+    if not len(idx) or barrier_lines is None:
+        return None
+    barrier = np.asarray(barrier_lines, bool)
+    on = barrier[np.clip(point_line, 0, len(barrier) - 1)] & (point_line < len(barrier))
+    vtx = (w != 0).sum(axis=1) == 1  # points on vertices (creases): join consecutive ones of a line
+    pairs = []
+    rows = np.flatnonzero(on & vtx)
+    if len(rows) > 1:
+        v = idx[rows][w[rows] != 0]
+        same = point_line[rows[1:]] == point_line[rows[:-1]]
+        pairs.append(np.sort(np.stack([v[:-1][same], v[1:][same]], 1), axis=1))
+    two = on & ((w != 0).sum(axis=1) == 2)
+    if line_omega is not None:
+        lo = np.asarray(line_omega, float)[point_line]
+        two &= ~(lo == 0)  # NaN: the global value, which blocks
+    rows = np.flatnonzero(two)
+    if len(rows):
+        pairs.append(np.sort(idx[rows][w[rows] != 0].reshape(-1, 2), axis=1))
+    if not pairs:
+        return None
+    pairs = np.concatenate(pairs)
+    n = mesh.n_vertices
+    keys = mesh.E[:, 0] * n + mesh.E[:, 1]
+    k = pairs[:, 0] * n + pairs[:, 1]
+    pos = np.clip(np.searchsorted(keys, k), 0, len(keys) - 1)
+    cut = np.zeros(len(mesh.E), bool)
+    cut[pos[keys[pos] == k]] = True
+    return cut
+
+
 def _check_every_part_has_a_line(mesh, idx: np.ndarray) -> None:
     """With no positional term, a connected part without a line point is singular (it may slide
     anywhere): refuse it by name."""
@@ -162,7 +198,7 @@ def smooth_keeping_lines(
     idx: np.ndarray,
     w: np.ndarray,
     point_line: np.ndarray | None = None,
-    method: str = "ridge",
+    method: str = "bilateral",
     omega: float = 1.0,
     lam: float = 0.0,
     epsilon: float = 1.0,
@@ -172,8 +208,21 @@ def smooth_keeping_lines(
     cache: FactorCache | None = None,
     backend: str = "auto",
     solver: str = "auto",
+    filter_iterations: int = 40,
+    sigma_r: float = SIGMA_R,
+    barrier_lines: np.ndarray | None = None,
 ) -> SmoothResult:
-    """Smooth a mesh while its feature lines (constraint rows ``idx``, ``w``) hold.
+    """Smooth a mesh while keeping its features; the feature lines (constraint rows ``idx``,
+    ``w``) guide it.
+
+    ``method`` "bilateral" (default, normal_filter.py): bilateral filtering of the face normals
+    over ``filter_iterations`` steps of range width ``sigma_r``, never across an edge that one of
+    the ``barrier_lines`` (c,) bool by line (e.g. the exact creases) lies on (a line with
+    ``line_omega`` 0 does not block), then the vertices follow the normals and a closed mesh
+    keeps its volume; ``lam`` blends the input back in. Lines extracted from a noisy mesh are no
+    barrier by default: they carry the noise (measured on the noisy fandisk: crease error 10.4
+    instead of 6.9 degrees with them). "ridge": Hu
+    et al.'s system (the module docstring), whose parameters follow; the others are baselines.
 
     Parameters
     ----------
@@ -203,6 +252,14 @@ def smooth_keeping_lines(
     L = uniform_laplacian(n, mesh.E)
     line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     t0 = time.perf_counter()
+    if method == "bilateral":
+        if filter_iterations < 1 or not 0 < sigma_r < 2:
+            raise OptionError("filter_iterations must be >= 1 and sigma_r in (0, 2)")
+        cut = _cut_edges(mesh, idx, w, point_line, line_omega, barrier_lines)
+        X = denoise(mesh, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut)
+        if lam > 0:
+            X = lam * V0 + (1.0 - lam) * X
+        return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations)
     if method in ("normal_shrink", "normal_shrink_fixed"):
         fixed = line_vertices if method == "normal_shrink_fixed" else np.zeros(0, np.int64)
         X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)

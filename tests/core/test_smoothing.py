@@ -49,7 +49,7 @@ def test_rims_are_found_on_the_noisy_cylinder(noisy_cylinder):
 def test_ridge_constrained_smoothing_denoises_and_keeps_the_lines(noisy_cylinder):
     V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
     rms0 = np.sqrt(np.mean(shapes.capped_cylinder_distance(Vn) ** 2))
-    ridge = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl)
+    ridge = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, method="ridge")
     plain = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, method="laplacian")
     assert ridge.iterations == plain.iterations
     rms = np.sqrt(np.mean(shapes.capped_cylinder_distance(ridge.X) ** 2))
@@ -74,17 +74,18 @@ def test_baselines_run_and_fixed_shrink_holds_line_vertices(noisy_cylinder):
 
 def test_lambda_one_returns_the_input(noisy_cylinder):
     V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
-    X = smooth_keeping_lines(Vn, F, idx=idx, w=w, lam=1.0, omega=0.9).X
+    X = smooth_keeping_lines(Vn, F, idx=idx, w=w, lam=1.0, omega=0.9, method="ridge").X
     assert np.abs(X - Vn).max() <= 1e-9 * np.abs(Vn).max()
 
 
 def test_per_line_lambda_changes_only_that_lines_neighbourhood(noisy_cylinder):
     V, Vn, F, h, idx, w, pl, res = noisy_cylinder
     k = int(np.argmax([ln.length for ln in res.lines]))
-    base = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3).X
+    base = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3, method="ridge").X
     lam = np.full(len(res.lines), np.nan)
     lam[k] = 1.0  # keep that line's neighbourhood as it is
-    alt = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3, line_lambda=lam).X
+    alt = smooth_keeping_lines(Vn, F, idx=idx, w=w, point_line=pl, iterations=3, line_lambda=lam,
+                               method="ridge").X
     diff = np.linalg.norm(alt - base, axis=1)
     P = res.lines[k].points
     d = np.min(np.linalg.norm(Vn[:, None, :] - P[None, ::4, :], axis=2), axis=1)
@@ -95,8 +96,8 @@ def test_per_line_lambda_changes_only_that_lines_neighbourhood(noisy_cylinder):
 def test_paper_preset_and_cache(noisy_cylinder):
     V, Vn, F, h, idx, w, pl, _ = noisy_cylinder
     cache = FactorCache()
-    a = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, **PAPER_PRESET)
-    b = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, **{**PAPER_PRESET, "lam": 0.5})
+    a = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, method="ridge", **PAPER_PRESET)
+    b = smooth_keeping_lines(Vn, F, idx=idx, w=w, cache=cache, method="ridge", **{**PAPER_PRESET, "lam": 0.5})
     assert a.factorised and not b.factorised  # lambda only changes the right-hand side
     move = np.linalg.norm(line_points(a.X, idx, w) - line_points(Vn, idx, w), axis=1)
     assert np.median(move) < 0.5 * h  # omega = 0.9 holds the lines softly
@@ -108,3 +109,37 @@ def test_bad_options_raise():
         smooth_keeping_lines(V, F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)), lam=2.0)
     with pytest.raises(OptionError, match="method"):
         smooth_keeping_lines(V, F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)), method="blur")
+
+
+def _denoised(V, F, sigma_h, lines_from_noisy=True):
+    from samples.metrics import crease_band, denoise_errors, noisy
+
+    Vn, h = noisy(V, F, sigma_h)
+    if lines_from_noisy:  # the lines a user gets from the noisy mesh with the defaults
+        res = extract_feature_lines(Vn, F)
+        _, E, t, cur = stack_lines(res.lines)
+    else:
+        E, t, cur = np.zeros((0, 2), int), np.zeros(0), np.zeros(0, int)
+    X = smooth_keeping_lines(Vn, F, idx=E, w=np.stack([1 - t, t], 1), point_line=cur).X
+    plain = smooth_keeping_lines(Vn, F, idx=E, w=np.stack([1 - t, t], 1), point_line=cur, method="laplacian").X
+    band = crease_band(V, F)
+    return denoise_errors(X, V, F, band, h), denoise_errors(plain, V, F, band, h)
+
+
+def test_default_smoothing_recovers_the_sharp_rims_of_a_noisy_cylinder():
+    V, F = shapes.capped_cylinder(6000)
+    e, plain = _denoised(V, F, 0.3)
+    assert e["crease_deg"] <= 8.0 and e["flat_deg"] <= 4.0, e
+    assert e["rms_h"] <= 0.12 and abs(e["volume_pct"]) <= 0.5, e
+    assert e["crease_deg"] < 0.5 * plain["crease_deg"] and e["rms_h"] < plain["rms_h"], (e, plain)
+
+
+def test_default_smoothing_of_the_noisy_fandisk(shared_meshes):
+    from samples.meshfile import read_mesh
+
+    V, faces = read_mesh(shared_meshes / "libigl_fandisk.off")
+    m = prepare_mesh(V, faces)
+    e, plain = _denoised(m.V, m.F, 0.3)
+    assert e["crease_deg"] <= 8.0 and e["flat_deg"] <= 4.0, e
+    assert e["rms_h"] <= 0.12 and abs(e["volume_pct"]) <= 0.5, e
+    assert e["rms_h"] < plain["rms_h"] and e["crease_deg"] < plain["crease_deg"], (e, plain)

@@ -1,0 +1,192 @@
+"""Feature-preserving denoising by bilateral filtering of face normals (Zheng et al. 2011,
+local scheme) and a vertex update that follows the filtered normals (Sun et al. 2007).
+
+Normals, per iteration k (faces j sharing a vertex with face i):
+
+    n_i <- normalize( sum_j A_j W_s(|c_i - c_j|) W_r(|n_i - n_j|) n_j ),
+    W_s(d) = exp(-d^2 / 2 sigma_s^2) with sigma_s the mean distance of adjacent centroids,
+    W_r(d) = exp(-d^2 / 2 sigma_r^2),
+
+so normals average within a smooth part and not across a crease, where they differ by more
+than sigma_r. The feature lines are guidance on top of that: two faces on either side of an
+edge that a line crosses do not average at all (per-line weight 0 lets a line's edges through).
+Vertices then move to the filtered normals' planes:
+
+    x_v <- x_v + 1/|F_v| sum_{f in F_v} n_f (n_f . (c_f - x_v)),
+
+and a closed mesh is scaled about its centroid back to its volume (the filter shrinks it by a
+fraction of a percent). Each iteration is a few sparse products over the face-pair list.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from functools import partial
+
+import numpy as np
+import scipy.sparse as sp
+
+from ..mesh import TriMesh, face_normals_areas
+
+__all__ = ["SIGMA_R", "filter_normals", "follow_normals", "denoise"]
+
+SIGMA_R = 0.35  # the range weight's width: normals differing by more (|n_i - n_j|, 0.35 ~ 20 deg) barely mix
+
+
+def _face_pairs(F: np.ndarray, n: int, edge_faces: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """(i, j) for every ordered pair of distinct faces that share a vertex (or, given the
+    (k, 2) ``edge_faces``, an edge)."""
+    if edge_faces is not None:
+        ef = edge_faces[(edge_faces >= 0).all(axis=1)]
+        return np.r_[ef[:, 0], ef[:, 1]].astype(np.int64), np.r_[ef[:, 1], ef[:, 0]].astype(np.int64)
+    m = len(F)
+    VF = sp.csr_matrix((np.ones(3 * m), (F.ravel(), np.repeat(np.arange(m), 3))), shape=(n, m))
+    A = (VF.T @ VF).tocoo()
+    keep = A.row != A.col
+    return A.row[keep].astype(np.int64), A.col[keep].astype(np.int64)
+
+
+def _barrier(mesh: TriMesh, i: np.ndarray, j: np.ndarray, cut_edges: np.ndarray | None) -> np.ndarray:
+    """(pairs,) bool: the face pairs that share an edge a feature line crosses."""
+    if cut_edges is None or not cut_edges.any():
+        return np.zeros(len(i), bool)
+    ef = mesh.edge_faces[cut_edges]
+    ef = ef[(ef >= 0).all(axis=1)]
+    m = len(mesh.F)
+    blocked = np.unique(np.r_[ef[:, 0] * m + ef[:, 1], ef[:, 1] * m + ef[:, 0]])
+    key = i * m + j
+    pos = np.clip(np.searchsorted(blocked, key), 0, max(len(blocked) - 1, 0))
+    return (blocked[pos] == key) if len(blocked) else np.zeros(len(i), bool)
+
+
+def _neighbour_table(i: np.ndarray, j: np.ndarray, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """Pairs (i, j) as a padded (m, k) table of neighbours and its (m, k) validity mask."""
+    order = np.argsort(i, kind="stable")
+    i, j = i[order], j[order]
+    counts = np.bincount(i, minlength=m)
+    k = int(counts.max()) if len(counts) else 0
+    slot = np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
+    table = np.repeat(np.arange(m)[:, None], max(k, 1), axis=1)  # padding: the face itself, weight 0
+    valid = np.zeros((m, max(k, 1)), bool)
+    table[i, slot] = j
+    valid[i, slot] = True
+    return table, valid
+
+
+def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_r: float = SIGMA_R,
+                   cut_edges: np.ndarray | None = None, ring: str = "edge") -> np.ndarray:
+    """(m, 3) bilaterally filtered unit face normals of (V, mesh.F) (see the module docstring).
+
+    ``ring`` "edge" (default: faces sharing an edge) or "vertex" (sharing a vertex: fewer
+    iterations, each 4x dearer); ``cut_edges`` (k,) bool over ``mesh.E``: edges that feature
+    lines cross (no averaging across them). Neighbours sit in a padded (m, k) table, so every
+    iteration is k gathers and elementwise arithmetic, no sparse product."""
+    F = mesh.F
+    m = len(F)
+    N, A = face_normals_areas(V, F)
+    C = V[F].mean(axis=1)
+    i, j = _face_pairs(F, len(V), mesh.edge_faces if ring == "edge" else None)
+    keep = ~_barrier(mesh, i, j, cut_edges)
+    nbr, valid = _neighbour_table(i[keep], j[keep], m)
+    dc = C[nbr] - C[:, None, :]
+    d2 = np.einsum("mkc,mkc->mk", dc, dc)
+    sigma_s = float(np.sqrt(d2[valid]).mean()) if valid.any() else 1.0
+    ws = np.where(valid, A[nbr] * np.exp(-d2 / (2.0 * sigma_s**2)), 0.0)
+    inv = np.float32(1.0 / sigma_r**2)  # |n_i - n_j|^2 / (2 sigma_r^2) = (1 - n_i . n_j) / sigma_r^2
+    # float32 structure of arrays, faces in Morton order of their centroids: the gathers stay in
+    # cache and move half the bytes (measured 2.3x faster at 400k faces; normals need no more)
+    order = _morton_order(C)
+    rank = np.empty(m, np.int64)
+    rank[order] = np.arange(m)
+    nbr = rank[nbr[order]].astype(np.int32)
+    ws = ws[order].astype(np.float32)
+    Nt = [np.ascontiguousarray(N[order, c], dtype=np.float32) for c in range(3)]
+    chunks = _chunks(m, THREADS)
+    with ThreadPoolExecutor(len(chunks)) as pool:  # NumPy releases the GIL in these kernels
+        for _ in range(iterations):
+            parts = list(pool.map(partial(_filter_step, Nt, nbr, ws, inv), chunks))
+            Nt = [np.concatenate([p[c] for p in parts]) for c in range(3)]
+    out = np.empty((m, 3))
+    out[order] = np.stack(Nt, axis=1)
+    return out
+
+
+THREADS = max(1, min(4, os.cpu_count() or 1))
+
+
+def _chunks(m: int, k: int) -> list[slice]:
+    b = np.linspace(0, m, k + 1).astype(int)
+    return [slice(int(b[i]), int(b[i + 1])) for i in range(k) if b[i + 1] > b[i]]
+
+
+def _filter_step(Nt, nbr_all, ws_all, inv, sl):
+    """One bilateral step for the faces ``sl`` (rows of the neighbour table and weights)."""
+    nbr, ws = nbr_all[sl], ws_all[sl]
+    G = [np.take(Nt[c], nbr) for c in range(3)]
+    own = [Nt[c][sl, None] for c in range(3)]
+    dot = G[0] * own[0]
+    dot += G[1] * own[1]
+    dot += G[2] * own[2]
+    dot -= 1.0
+    dot *= inv
+    np.exp(dot, out=dot)
+    dot *= ws  # the weights w_ij
+    acc = [np.einsum("mk,mk->m", dot, G[c]) + np.float32(1e-12) * own[c][:, 0] for c in range(3)]
+    norm = np.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
+    return [a / norm for a in acc]
+
+
+def _morton_order(P: np.ndarray) -> np.ndarray:
+    """Indices sorting the points P (m, 3) along a Z-order (Morton) curve of 10 bits an axis."""
+    lo, hi = P.min(axis=0), P.max(axis=0)
+    q = ((P - lo) / np.maximum(hi - lo, 1e-300) * 1023).astype(np.uint64)
+    code = np.zeros(len(P), np.uint64)
+    for b in range(10):
+        for a in range(3):
+            code |= ((q[:, a] >> np.uint64(b)) & np.uint64(1)) << np.uint64(3 * b + a)
+    return np.argsort(code, kind="stable")
+
+
+def follow_normals(V: np.ndarray, F: np.ndarray, N: np.ndarray, *, iterations: int = 10,
+                   fixed: np.ndarray | None = None) -> np.ndarray:
+    """Vertex positions whose faces take the normals N (Sun et al. 2007, eq. 8, area-weighted so
+    that slivers, whose normals mean little, pull little); ``fixed`` (n,) bool vertices stay.
+
+    With N fixed, x_v <- x_v + (b_v - M_v x_v) / sum_f A_f where M_v = sum_f A_f n_f n_f^T is
+    constant and b_v = sum_f A_f n_f (n_f . c_f) one sparse product per iteration."""
+    n = len(V)
+    m = len(F)
+    A = face_normals_areas(np.asarray(V, float), F)[1]
+    A = A / max(float(A.mean()), 1e-300)
+    FV = sp.csr_matrix((np.repeat(A, 3), (F.ravel(), np.repeat(np.arange(m), 3))), shape=(n, m))
+    wsum = np.maximum(np.asarray(FV.sum(axis=1)).ravel(), 1e-12)[:, None]
+    Mv = (FV @ np.einsum("fi,fj->fij", N, N).reshape(m, 9)).reshape(n, 3, 3)
+    X = np.array(V, float)
+    for _ in range(iterations):
+        s = np.einsum("fc,fc->f", N, X[F].sum(axis=1)) / 3.0  # n_f . c_f
+        disp = (FV @ (s[:, None] * N) - np.einsum("vij,vj->vi", Mv, X)) / wsum
+        if fixed is not None:
+            disp[fixed] = 0.0
+        X += disp
+    return X
+
+
+def _volume(X: np.ndarray, F: np.ndarray) -> float:
+    return float(np.einsum("ij,ij->i", X[F[:, 0]], np.cross(X[F[:, 1]], X[F[:, 2]])).sum() / 6.0)
+
+
+def denoise(mesh: TriMesh, *, iterations: int = 40, sigma_r: float = SIGMA_R, vertex_iterations: int = 10,
+            cut_edges: np.ndarray | None = None, keep_volume: bool = True) -> np.ndarray:
+    """Filtered normals, then vertices that follow them; a closed mesh keeps its volume."""
+    V, F = mesh.V, mesh.F
+    N = filter_normals(mesh, V, iterations=iterations, sigma_r=sigma_r, cut_edges=cut_edges)
+    used = mesh.referenced()
+    X = follow_normals(V, F, N, iterations=vertex_iterations, fixed=~used)
+    closed = (mesh.edge_faces >= 0).all()
+    if keep_volume and closed:
+        v0, v1 = _volume(V, F), _volume(X, F)
+        if v0 * v1 > 0:
+            c = X[used].mean(axis=0)
+            X[used] = c + (X[used] - c) * (v0 / v1) ** (1.0 / 3.0)
+    return X
