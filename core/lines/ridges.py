@@ -269,7 +269,8 @@ def extract_feature_lines(
     nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours)
     t1b = time.perf_counter()
     fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
-    fld = smooth_extremality(mesh, fld, smoothing)
+    passes = max(smoothing, float32_passes(mesh))
+    fld = smooth_extremality(mesh, fld, passes)
     t2 = time.perf_counter()
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
                                   min_sharpness=min_sharpness, min_length=min_length,
@@ -291,5 +292,23 @@ def extract_feature_lines(
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),
         timings={"prepare": t1 - t0, "neighbours": t1b - t1, "fit": t2 - t1b, "trace": t3 - t2},
-        n_rejected=rejected, settings=settings,
+        n_rejected=rejected, settings={**settings, "smoothing": passes},
     )
+
+
+#: float32 rounding of the positions relative to h above which the extremality (a third
+#: derivative) is smoothed: measured on ellipsoids stored as float32, 400k vertices
+#: (rounding 2.5e-5 h) break the salient ridge into 5 pieces without, one closed line with 10
+#: passes (mean distance to the true ridge 0.07 h, float64: 0.014 h); 1M vertices still break
+FLOAT32_ROUNDING = 1.5e-5
+FLOAT32_PASSES = 10
+
+
+def float32_passes(mesh: TriMesh) -> int:
+    """Extremality smoothing passes that positions stored as float32 (as Blender stores them)
+    need at this mesh's scale: 0 for float64 data or when the rounding is far below h."""
+    V = mesh.V
+    rounding = float(np.finfo(np.float32).eps * np.abs(V).max()) / mesh.h
+    if rounding < FLOAT32_ROUNDING or not np.array_equal(V, V.astype(np.float32)):
+        return 0
+    return FLOAT32_PASSES
