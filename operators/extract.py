@@ -114,7 +114,9 @@ def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
     if st.get("creases"):
-        return f"{sum(ln.crease for ln in res.lines)} of them exact creases (edges over {st['crease_angle']:.0f} deg)"
+        nc = sum(ln.crease for ln in res.lines)
+        return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg)" if nc
+                else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)")
     if "typical_dihedral_deg" in st:
         return f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)"
     return "no crease lines"

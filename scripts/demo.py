@@ -1,7 +1,8 @@
 """The README's demo: generate a sample mesh and run Crestline on it headless.
 
 Stages: generate -> extract feature lines -> move one ridge (a scale about its centre, as
-the S key would) -> deform (ARAP, shape key "Crestline") -> save out/demo.blend.
+the S key would) -> deform (ARAP, shape key "Crestline") -> save out/demo.blend and render the
+before/after picture out/demo.png (Workbench, headless).
 Run through ``scripts/dev.sh demo`` (which sets up .venv first).
 """
 
@@ -94,7 +95,36 @@ def main() -> int:
           f"({res.handle_error / res.h:.4f} h) in {dt_deform:.2f} s, backend {res.backend}")
     print("  result      shape key 'Crestline' on the mesh (Basis untouched)")
     print(f"  saved       {out}")
+    picture = before_after(ob, fo, res.X, out.with_suffix(".png"))  # last: rendering resets the scene
+    print(f"  picture     {picture} (before | after; the moved ridge in pink)")
     return 0
+
+
+def before_after(ob, fo, X: np.ndarray, path: Path) -> Path:
+    """out/demo.png: the sample with its lines before the edit, and the deformed mesh after."""
+    from gallery import render, stitch
+
+    n = len(ob.data.vertices)
+    V = np.empty(n * 3, np.float32)
+    ob.data.vertices.foreach_get("co", V)
+    lv = np.empty(len(ob.data.loops), np.int32)
+    ob.data.loops.foreach_get("vertex_index", lv)
+    F = lv.reshape(-1, 3)
+    cv = fo.data
+    offs = np.empty(len(cv.curves) + 1, np.int32)
+    cv.curve_offset_data.foreach_get("value", offs)
+    P = np.empty(len(cv.points) * 3, np.float32)
+    cv.attributes["position"].data.foreach_get("vector", P)
+    R = np.empty(len(cv.points) * 3, np.float32)
+    cv.attributes["crest_rest"].data.foreach_get("vector", R)
+    P, R = P.reshape(-1, 3), R.reshape(-1, 3)
+    moved = [(P[offs[i]:offs[i + 1]], True) for i in range(len(cv.curves))
+             if np.abs(P[offs[i]:offs[i + 1]] - R[offs[i]:offs[i + 1]]).max() > 0]
+    rest = [(R[offs[i]:offs[i + 1]], True) for i in range(len(cv.curves))]
+    pink, warm = (1.0, 0.1, 0.6, 1), (0.95, 0.35, 0.08, 1)
+    a = render(path.with_name("_before.png"), V.reshape(-1, 3), F, extra=[(rest, warm)], size=(480, 400))
+    b = render(path.with_name("_after.png"), X, F, extra=[(moved, pink)], size=(480, 400))
+    return stitch([a, b], path)
 
 
 if __name__ == "__main__":

@@ -5,6 +5,7 @@
 #   scripts/dev.sh matrix  the whole suite again on Blender 4.2 LTS, 4.5 LTS and the newest 5.x
 #                          (Python 3.13), each in its own venv from requirements/blender-*.txt
 #   scripts/dev.sh build   per-platform, per-Python extension zips in dist/ (downloads wheels)
+#   scripts/dev.sh gallery render the README's pictures into docs/images/ and rewrite their captions
 # Idempotent: the venv is rebuilt only when requirements.txt changes.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -77,5 +78,6 @@ case "$job" in
     exit "$status"
     ;;
   build) exec "$VENV/bin/python" scripts/build.py "$@" ;;
-  *) echo "usage: scripts/dev.sh {setup|demo|test|matrix|build}" >&2; exit 2 ;;
+  gallery) exec "$VENV/bin/python" scripts/gallery.py "$@" ;;
+  *) echo "usage: scripts/dev.sh {setup|demo|test|matrix|build|gallery}" >&2; exit 2 ;;
 esac
