@@ -247,7 +247,7 @@ def smoothing_strip(size=(400, 330)) -> str:
             f"{el['flat_deg']:.1f}°, RMS {e['rms_h']:.3f} h against {el['rms_h']:.3f} h")
 
 
-def edits_strip(size=(380, 320)) -> str:
+def edits_strip(size=(330, 280)) -> str:
     V, F = shapes.gaussian_bump(8000, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
     res = core.extract_feature_lines(V, F)
     tri, _ = core.segment_by_lines(V, F, res.lines)
@@ -258,13 +258,28 @@ def edits_strip(size=(380, 320)) -> str:
     top = int(np.argmax(V[:, 2] * (V[:, 0] > 0)))
     region = int(tri[np.flatnonzero((F == top).any(axis=1))[0]])
     inv = core.edit_region(V, F, tri, region, "invert")
+    P, E, t, cur = stack_lines(res.lines)  # pull the two bumps' lines apart, then restore the curvature
+    pos = P.copy()
+    pos[:, 0] += np.sign(P[:, 0]) * 0.15
+    pulled = core.deform_to_curves(V, F, position=pos, rest=P, edges=E, t=t, curve_of_point=cur, method="arap",
+                                   iterations=50)
+    restored = core.restore_curvature(pulled.X, F, V, line_edges=E, line_t=t)
+    k1, k2 = core.target_curvatures(V, F)
+
+    def flat_dev(Y):  # curvature change on the flat strip between the bumps
+        j1, j2 = core.target_curvatures(Y, F)
+        strip = (np.abs(V[:, 0]) < 0.15) & (np.abs(V[:, 1]) < 0.6)
+        return float(np.abs(np.r_[j1 - k1, j2 - k2][np.r_[strip, strip]]).mean())
+
     view = (0.0, -1.0, 0.75)
     paths = [render(OUT / f"_e{k}.png", Y, F, res.lines if k == 0 else [], view=view, size=size, zoom=1.3)
-             for k, Y in enumerate((V, sharp.X, erase.X, inv.X))]
+             for k, Y in enumerate((V, sharp.X, erase.X, inv.X, pulled.X, restored.X))]
     stitch(paths, OUT / "edits.png")
     return (f"two bumps with their lines / left valley sharpened ×3 ({sharp.iterations} iterations) / left valley "
-            f"erased ({erase.iterations}) / right bump's region inverted ({inv.iterations}); fold-overs "
-            f"{sharp.foldovers}, {erase.foldovers}, {inv.foldovers}")
+            f"erased ({erase.iterations}) / right bump's region inverted ({inv.iterations}) / lines pulled apart "
+            f"(ARAP) / curvature restored ({restored.iterations}): mean curvature change between the bumps "
+            f"{flat_dev(pulled.X):.3f} -> {flat_dev(restored.X):.3f}; fold-overs {sharp.foldovers}, {erase.foldovers},"
+            f" {inv.foldovers}, {pulled.quality['foldovers']}, {restored.foldovers}")
 
 
 def crease_closeup(size=SIZE) -> str:

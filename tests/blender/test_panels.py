@@ -38,7 +38,7 @@ class RecordingLayout:
     column = row
 
 
-@pytest.mark.parametrize("active", ["none", "mesh", "features"])
+@pytest.mark.parametrize("active", ["none", "mesh", "features", "mesh_edit"])
 def test_every_panel_draws(addon, active):
     if active != "none":
         ob = mesh_object("Egg", *shapes.ellipsoid(2000))
@@ -46,6 +46,8 @@ def test_every_panel_draws(addon, active):
         bpy.ops.mesh.crestline_segment()
         if active == "features":
             bpy.context.view_layer.objects.active = bpy.data.objects["Egg Features"]
+        if active == "mesh_edit":  # where the region tools are used: the region list must still draw
+            bpy.ops.object.mode_set(mode="EDIT")
     panels = importlib.import_module(addon + ".panels")
     for cls in panels.classes:
         if not issubclass(cls, bpy.types.Panel):
@@ -54,7 +56,9 @@ def test_every_panel_draws(addon, active):
         holder = type("P", (), {"layout": RecordingLayout(calls)})()
         cls.draw(holder, bpy.context)
         assert any(c[0] == "operator" for c in calls), cls.__name__
-        if active == "mesh" and cls.__name__ == "VIEW3D_PT_crestline_features":
+        if active in ("mesh", "mesh_edit") and cls.__name__ == "VIEW3D_PT_crestline_features":
             assert any(c[0] == "label" and str(c[1]).endswith(" regions") for c in calls)  # the region list
-    if active == "mesh":
+    if active == "mesh_edit":
+        bpy.ops.object.mode_set(mode="OBJECT")
+    if active in ("mesh", "mesh_edit"):
         del ob
