@@ -33,12 +33,6 @@ def operator_with(layout, idname: str, icon: str, settings, names):
     return op
 
 
-def draw_options(layout, settings, names, idname: str, icon: str):
-    """The options as fields, then the operator button carrying their values."""
-    draw_fields(layout, settings, names)
-    return operator_with(layout, idname, icon, settings, names)
-
-
 def draw_regions(layout, obj, limit: int = 8) -> None:
     """The mesh's regions (face attribute crest_region), largest first, with select buttons."""
     import numpy as np
@@ -66,7 +60,7 @@ class VIEW3D_PT_crestline_features(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        draw_options(layout, context.scene.crestline, OPTION_NAMES, "mesh.crestline_extract", "IPO_EASE_IN_OUT")
+        operator_with(layout, "mesh.crestline_extract", "IPO_EASE_IN_OUT", context.scene.crestline, OPTION_NAMES)
         obj = context.active_object
         if obj is not None and obj.type == "MESH":
             fo = feature_io.find_feature_object(obj)
@@ -86,7 +80,6 @@ class VIEW3D_PT_crestline_deform(bpy.types.Panel):
     def draw(self, context):
         layout = self.layout
         s = context.scene.crestline
-        draw_fields(layout, s, deform.OPTION_NAMES)
         row = layout.row(align=True)
         operator_with(row, "mesh.crestline_deform", "MOD_SIMPLEDEFORM", s, deform.OPTION_NAMES)
         row.prop(s, "live", toggle=True, icon="PLAY" if not s.live else "PAUSE")
@@ -107,7 +100,7 @@ class VIEW3D_PT_crestline_smooth(bpy.types.Panel):
 
     def draw(self, context):
         layout = self.layout
-        draw_options(layout, context.scene.crestline, smooth.OPTION_NAMES, "mesh.crestline_smooth", "MOD_SMOOTH")
+        operator_with(layout, "mesh.crestline_smooth", "MOD_SMOOTH", context.scene.crestline, smooth.OPTION_NAMES)
         ob = context.active_object
         if ob is not None and ob.type == "CURVES" and ob.mode == "EDIT":
             box = layout.box()
@@ -150,8 +143,31 @@ class VIEW3D_PT_crestline_curvature(bpy.types.Panel):
         row.operator("curves.crestline_smooth_line", text="Smooth")
 
 
-classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_deform, VIEW3D_PT_crestline_smooth,
-           VIEW3D_PT_crestline_curvature)
+def _options_panel(parent, names, label="Options"):
+    """A closed sub-panel holding a panel's options as fields (the parent keeps the button)."""
+
+    class _Options(bpy.types.Panel):
+        bl_space_type = "VIEW_3D"
+        bl_region_type = "UI"
+        bl_category = "Crestline"
+        bl_label = label
+        bl_parent_id = parent.__name__
+        bl_options = {"DEFAULT_CLOSED"}
+
+        def draw(self, context):
+            draw_fields(self.layout, context.scene.crestline, names)
+
+    _Options.__name__ = f"{parent.__name__}_options"
+    return _Options
+
+
+VIEW3D_PT_crestline_features_options = _options_panel(VIEW3D_PT_crestline_features, OPTION_NAMES)
+VIEW3D_PT_crestline_deform_options = _options_panel(VIEW3D_PT_crestline_deform, deform.OPTION_NAMES)
+VIEW3D_PT_crestline_smooth_options = _options_panel(VIEW3D_PT_crestline_smooth, smooth.OPTION_NAMES)
+
+classes = (CrestlineSettings, VIEW3D_PT_crestline_features, VIEW3D_PT_crestline_features_options,
+           VIEW3D_PT_crestline_deform, VIEW3D_PT_crestline_deform_options, VIEW3D_PT_crestline_smooth,
+           VIEW3D_PT_crestline_smooth_options, VIEW3D_PT_crestline_curvature)
 
 
 def register() -> None:

@@ -55,7 +55,10 @@ def test_every_panel_draws(addon, active):
         calls = []
         holder = type("P", (), {"layout": RecordingLayout(calls)})()
         cls.draw(holder, bpy.context)
-        assert any(c[0] == "operator" for c in calls), cls.__name__
+        if getattr(cls, "bl_parent_id", ""):  # an options sub-panel: fields of its parent's operator
+            assert calls and all(c[0] == "prop" for c in calls), cls.__name__
+        else:
+            assert any(c[0] == "operator" for c in calls), cls.__name__
         if active in ("mesh", "mesh_edit") and cls.__name__ == "VIEW3D_PT_crestline_features":
             assert any(c[0] == "label" and str(c[1]).endswith(" regions") for c in calls)  # the region list
     if active == "mesh_edit":
