@@ -36,7 +36,7 @@ from ..errors import OptionError, SolverError
 from ..linalg.cache import FactorCache
 from ..linalg.solvers import SPDSolver, array_key
 from ..mesh import corner_angles, face_normals_areas, grow_rings, submesh
-from ..mesh.cleaning import solver_mesh
+from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..mesh.laplacian import cotangent_laplacian
 from ..validation import as_indices, as_per_vertex, as_points
 from .tensor import (
@@ -77,7 +77,13 @@ def target_curvatures(X: np.ndarray, F: np.ndarray, where: np.ndarray | None = N
     ``where`` (n,) bool: only these vertices are needed (their one-rings are evaluated; the
     other entries are 0; so are those of vertices in no usable triangle)."""
     sm = solver_mesh(X, F, "the curvature targets")
-    X, F = sm.X, sm.F
+    return targets_on(sm.X, sm, where)
+
+
+def targets_on(X: np.ndarray, sm: SolverMesh, where: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """``target_curvatures`` of positions X on a mesh already through ``solver_mesh`` (the edits
+    clean their mesh once and pass it on)."""
+    F = sm.F
     if where is None:
         k1, k2, _ = tensor_curvatures(X, CurvatureTopology.build(F, len(X)))
         return np.where(sm.loose, 0.0, k1), np.where(sm.loose, 0.0, k2)
@@ -149,7 +155,20 @@ def optimize_curvature(
     (a redo-panel tweak) skips the factorisation; None disables it.
     """
     sm = solver_mesh(X0, F, "the curvature solve")
-    X0, F = sm.X, sm.F
+    return optimize_on(sm.X, sm, a, b, weight=weight, pinned=pinned, soft=soft, points=points, k_pos=k_pos,
+                       k_tangent=k_tangent, reference=reference, k_pc=k_pc, k_conf=k_conf,
+                       max_iterations=max_iterations, tol=tol, window=window, memory=memory,
+                       smooth_energy=smooth_energy, progress=progress, cache=cache)
+
+
+def optimize_on(X0: np.ndarray, sm: SolverMesh, a, b, *, weight=None, pinned=None, soft=None, points=None,
+                k_pos: float = 1e3, k_tangent: float = 0.0, reference=None, k_pc: float = 1.0, k_conf: float = 1.0,
+                max_iterations: int = 200, tol: float = 1e-4, window: int = 5, memory: int = 10,
+                smooth_energy: bool = False, progress=None, cache: FactorCache | None = PRECOND_CACHE
+                ) -> OptimizeResult:
+    """``optimize_curvature`` from X0 (n, 3) on a mesh already through ``solver_mesh``: its usable
+    triangles, its loose vertices (pinned) and its repair warnings (carried into the result)."""
+    F = sm.F
     n = len(X0)
     if k_pc < 0 or k_conf < 0 or k_tangent < 0 or k_pos < 0:
         raise OptionError("energy weights must be >= 0")

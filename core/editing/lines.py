@@ -20,9 +20,9 @@ from scipy.spatial import cKDTree
 
 from ..errors import CrestlineError, NoLinesError, OptionError
 from ..mesh import face_edges, vertex_adjacency
-from ..mesh.cleaning import solver_mesh
+from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_points
-from .engine import OptimizeResult, optimize_curvature, target_curvatures
+from .engine import OptimizeResult, optimize_on, target_curvatures, targets_on
 
 __all__ = ["FEATURE_OPS", "add_feature", "feature_targets", "edit_feature"]
 
@@ -49,8 +49,10 @@ def band_distance(X: np.ndarray, F: np.ndarray, points: np.ndarray, h: float, re
 
 
 def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width: float = 3.0,
-                    passes: int = 10, h: float | None = None, reach: float | None = None):
-    """(a, b, band distance in h, phi) for an edit of the line (``kind`` "ridge" or "valley")."""
+                    passes: int = 10, h: float | None = None, reach: float | None = None,
+                    sm: SolverMesh | None = None):
+    """(a, b, band distance in h, phi) for an edit of the line (``kind`` "ridge" or "valley");
+    ``sm``: (X, F) already through ``solver_mesh``."""
     if op not in FEATURE_OPS:
         raise OptionError(f"op must be one of {', '.join(FEATURE_OPS)}, not {op!r}")
     if width <= 0:
@@ -60,7 +62,7 @@ def feature_targets(X, F, line_points, kind: str, op: str, *, s: float = 2.0, wi
         h = float(np.mean(np.linalg.norm(X[F[:, 0]] - X[F[:, 1]], axis=1)))
     d = band_distance(X, F, line_points, h, width + 3.0 if reach is None else reach)
     phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
-    k1, k2 = target_curvatures(X, F)
+    k1, k2 = target_curvatures(X, F) if sm is None else targets_on(X, sm)
     own = k1 if kind == "ridge" else k2
     band = d < width
     if op == "sharpen":
@@ -110,14 +112,13 @@ def edit_feature(X, F, line_points, kind: str, op: str, *, s: float = 2.0, width
     line_points = as_points(line_points, "line points")
     if len(line_points) == 0:
         raise NoLinesError("the line has no points: choose a feature line with points")
-    a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes, reach=width + halo)
+    a, b, d, _ = feature_targets(X, F, line_points, kind, op, s=s, width=width, passes=passes, reach=width + halo,
+                                 sm=sm)
     free = d < width + halo
     if not free.any():
         raise CrestlineError("no vertex near the line")
-    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                             reference=reference, k_conf=k_conf, **options)
-    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
-    return res
+    return optimize_on(X, sm, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0], reference=reference,
+                       k_conf=k_conf, **options)
 
 
 def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, width: float = 3.0, halo: float = 3.0,
@@ -141,14 +142,12 @@ def add_feature(X, F, curve_points, kind: str = "ridge", *, s: float = 2.0, widt
                             for i in range(len(P) - 1)] + [P[-1:]])  # one piece per drawn segment
     d = band_distance(X, F, dense, h, width + halo)
     phi = np.where(d < width, np.cos(0.5 * np.pi * np.clip(d / width, 0, 1)) ** 2, 0.0)
-    k1, k2 = target_curvatures(X, F)
+    k1, k2 = targets_on(X, sm)
     band = d < width
     amp = max((s - 1) * float(np.median(np.abs(np.concatenate([k1[band], k2[band]])))) if band.any() else 0.0,
               1.0 / (width * h))
     a, b = (k1 + amp * phi, k2) if kind == "ridge" else (k1, k2 - amp * phi)
     a, b = np.maximum(a, b), np.minimum(a, b)
     free = d < width + halo
-    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                             reference=reference, k_conf=k_conf, **options)
-    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
-    return res
+    return optimize_on(X, sm, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0], reference=reference,
+                       k_conf=k_conf, **options)

@@ -14,7 +14,7 @@ from ..errors import CrestlineError, InputError, OptionError
 from ..mesh import grow_rings, interior_vertices, vertices_of
 from ..mesh.cleaning import solver_mesh
 from ..validation import as_triangles, as_vertices
-from .engine import OptimizeResult, optimize_curvature, target_curvatures
+from .engine import OptimizeResult, optimize_on, targets_on
 
 __all__ = ["REGION_OPS", "region_targets", "edit_region", "planarize_enclosing_lines"]
 
@@ -116,7 +116,7 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     free = interior_vertices(F, inside, n)
     if not free.any():
         raise CrestlineError("the region has no interior vertex to move")
-    k1, k2 = target_curvatures(X, F, where=in_region)
+    k1, k2 = targets_on(X, sm, where=in_region)
     a, b = region_targets(k1, k2, op, s)
     weight = (in_region & ~grow_rings(F, ~free, band)).astype(float) if band > 0 else in_region.astype(float)
     a = np.where(in_region, a, k1)
@@ -126,15 +126,14 @@ def edit_region(X: np.ndarray, F: np.ndarray, face_region: np.ndarray, region: i
     if soften and lines is not None:
         soft_idx = np.unique(np.concatenate([np.asarray(lines[i], np.int64) for i in soften]))
         pinned[soft_idx] = False
-    res = optimize_curvature(X, F, a, b, weight=weight, pinned=np.nonzero(pinned)[0], soft=soft_idx,
-                             reference=reference, k_conf=k_conf, **options)
+    res = optimize_on(X, sm, a, b, weight=weight, pinned=np.nonzero(pinned)[0], soft=soft_idx,
+                      reference=reference, k_conf=k_conf, **options)
     res.diagnostics["conflicts"] = []
     if lines is not None and res.energies[-1] > conflict_ratio * res.energies[0]:
         forces = [float(res.pin_force[np.asarray(v, np.int64)].sum()) for v in lines]
         top = max(forces) if forces else 0.0
         res.diagnostics["conflicts"] = [(i, f) for i, f in enumerate(forces) if top > 0 and f >= 0.25 * top]
         res.diagnostics["relaxation"] = {"soften": [i for i, _ in res.diagnostics["conflicts"]]}
-    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
     return res
 
 

@@ -21,8 +21,8 @@ import numpy as np
 from ..errors import OptionError
 from ..lines.binding import edge_rows, rows_matrix, valid_bindings
 from ..mesh.cleaning import solver_mesh
-from ..validation import as_indices, as_points, as_vertex_mask
-from .engine import OptimizeResult, optimize_curvature, target_curvatures
+from ..validation import as_indices, as_vertex_mask, as_vertices
+from .engine import OptimizeResult, optimize_on, targets_on
 
 __all__ = ["restore_curvature"]
 
@@ -36,13 +36,13 @@ def restore_curvature(X: np.ndarray, F: np.ndarray, original: np.ndarray, *, lin
     are held at their positions on X. ``active`` (n,) bool limits the free vertices (default
     all); the others are pinned.
     """
-    sm = solver_mesh(X, F, "the restore")
-    X, F = sm.X, sm.F
-    n = len(X)
-    original = as_points(original, "original shape")
+    sm = solver_mesh(original, F, "the restore")  # the undeformed mesh says which triangles are usable
+    original, F = sm.X, sm.F
+    n = len(original)
+    X = as_vertices(X, "deformed shape")
     if original.shape != X.shape:
         raise OptionError(f"the original shape has {len(original)} vertices, the deformed {len(X)}")
-    a, b = target_curvatures(original, F)
+    a, b = targets_on(original, sm)
     free = np.ones(n, dtype=bool) if active is None else as_vertex_mask(active, n, "active").copy()
     edges = np.asarray(line_edges).reshape(-1, 2) if np.size(line_edges) else np.zeros((0, 2), np.int64)
     edges = as_indices(edges, n, "line_edges", width=2)
@@ -51,9 +51,8 @@ def restore_curvature(X: np.ndarray, F: np.ndarray, original: np.ndarray, *, lin
         raise OptionError(f"line_t: expected {len(edges)} values (one per line point), got {len(t)}")
     bound = valid_bindings(original, F, edges, t)  # points off their edge (subdivided, edited) are not held
     C = rows_matrix(*edge_rows(edges[bound], t[bound]), n)
-    res = optimize_curvature(X, F, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0],
-                             points=(C, C @ X), reference=original, k_conf=k_conf, k_tangent=k_tangent, **options)
+    res = optimize_on(X, sm, a, b, weight=free.astype(float), pinned=np.nonzero(~free)[0], points=(C, C @ X),
+                      reference=original, k_conf=k_conf, k_tangent=k_tangent, **options)
     if (~bound).any():
-        sm.warnings.append(f"{int((~bound).sum())} line points without a valid mesh binding are not held")
-    res.warnings = sm.warnings + [w for w in res.warnings if w not in sm.warnings]
+        res.warnings.append(f"{int((~bound).sum())} line points without a valid mesh binding are not held")
     return res
