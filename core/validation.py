@@ -21,6 +21,7 @@ __all__ = [
     "as_vertex_mask",
     "as_per_vertex",
     "check_faces_input",
+    "face_array",
     "usable_triangles",
     "unreferenced_vertices",
 ]
@@ -59,7 +60,7 @@ def _integral(F, name: str) -> np.ndarray:
     return A.astype(np.int64, copy=False)
 
 
-def _face_array(faces) -> np.ndarray | None:
+def face_array(faces) -> np.ndarray | None:
     """``faces`` as a 2-D array, or None for a ragged list of polygons."""
     if isinstance(faces, np.ndarray):
         return faces
@@ -74,7 +75,7 @@ def check_faces_input(faces, n: int, name: str = "faces") -> None:
     """Refuse faces that are not integral, have fewer than 3 corners or index outside n vertices.
 
     ``faces`` is an (m, k >= 3) integer array or a sequence of polygons."""
-    A = _face_array(faces)
+    A = face_array(faces)
     if A is not None:
         A = _integral(A, name)
         if A.ndim != 2 or (A.size and A.shape[1] < 3):

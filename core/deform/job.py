@@ -26,31 +26,31 @@ __all__ = ["METHODS", "DeformResult", "deform_to_curves"]
 METHODS = ("arap", "laplacian_cotan", "laplacian_uniform")
 
 
-_H_CACHE: dict[str, float] = {}
-_MESH_CACHE: dict[str, SolverMesh] = {}
+@dataclass
+class _RestMesh:
+    """What a deformation needs of the rest mesh besides the constraints, computed once per mesh
+    (the live preview solves the same mesh on every edit)."""
+
+    sm: SolverMesh  # usable triangles, loose vertices, repair warnings
+    h: float  # mean edge length (face edges; interior edges counted twice)
+    normals: np.ndarray  # (m, 3) rest face normals, for the fold-over count
+    angles: np.ndarray  # (m, 3) rest corner angles (degrees)
 
 
-def _solver_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> SolverMesh:
-    """core.mesh.solver_mesh, memoised per mesh key (the live preview solves the same mesh often)."""
-    sm = _MESH_CACHE.get(mesh_key)
-    if sm is None:
+_REST_CACHE: dict[str, _RestMesh] = {}
+
+
+def _rest_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> _RestMesh:
+    rest = _REST_CACHE.get(mesh_key)
+    if rest is None:
         sm = solver_mesh(V, F, "the deformation")
-        if len(_MESH_CACHE) > 4:
-            _MESH_CACHE.clear()
-        _MESH_CACHE[mesh_key] = sm
-    return sm
-
-
-def _mean_edge_length(mesh_key: str, V: np.ndarray, F: np.ndarray) -> float:
-    """h of the rest mesh (face edges; interior edges counted twice), memoised per mesh key."""
-    h = _H_CACHE.get(mesh_key)
-    if h is None:
-        d = V[F] - V[np.roll(F, -1, axis=1)]
+        d = V[sm.F] - V[np.roll(sm.F, -1, axis=1)]
         h = float(np.mean(np.sqrt(np.einsum("mij,mij->mi", d, d))))
-        if len(_H_CACHE) > 16:
-            _H_CACHE.clear()
-        _H_CACHE[mesh_key] = h
-    return h
+        rest = _RestMesh(sm, h, face_normals_areas(V, sm.F)[0], corner_angles(V, sm.F))
+        if len(_REST_CACHE) > 4:
+            _REST_CACHE.clear()
+        _REST_CACHE[mesh_key] = rest
+    return rest
 
 
 def _outside_touched_regions(V, F, position, rest, edges, curve_of_point, h, anchors):
@@ -137,9 +137,9 @@ def deform_to_curves(
     V = as_vertices(V)
     F_in = as_triangles(F, len(V))
     mesh_key = array_key(topology or F_in, V)
-    sm = _solver_mesh(mesh_key, V, F_in)
+    rest_mesh = _rest_mesh(mesh_key, V, F_in)
+    sm, h = rest_mesh.sm, rest_mesh.h
     F, loose, warnings = sm.F, sm.loose, list(sm.warnings)
-    h = _mean_edge_length(mesh_key, V, F)
     if X0 is not None:
         X0 = as_points(X0, "start shape X0", len(V))
     if anchors is not None:
@@ -184,7 +184,7 @@ def deform_to_curves(
         X = deformer.solve(cc.targets)
         its = 1
     err = deformer.constraint_error(X, cc.targets)
-    quality = deformation_quality(V, X, F, h)
+    quality = deformation_quality(V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles)
     if quality["foldovers"]:
         where = _nearest_curves(quality["folded_centres"], position, curve_of_point)
         warnings.append(f"{quality['foldovers']} triangles folded over (near curve{'s' if len(where) > 1 else ''} "
@@ -198,14 +198,17 @@ def deform_to_curves(
     )
 
 
-def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float) -> dict:
+def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *,
+                        rest_normals: np.ndarray | None = None, rest_angles: np.ndarray | None = None) -> dict:
     """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
     angle before and after, the largest change of any corner angle (degrees), the largest vertex
-    move (in h), and the centres of the folded triangles."""
-    N0 = face_normals_areas(V, F)[0]
+    move (in h), and the centres of the folded triangles. The rest mesh's normals and angles may
+    be passed in when known."""
+    N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
     N1 = face_normals_areas(X, F)[0]
     folded = np.einsum("ij,ij->i", N0, N1) < 0
-    a0, a1 = corner_angles(V, F), corner_angles(X, F)
+    a0 = corner_angles(V, F) if rest_angles is None else rest_angles
+    a1 = corner_angles(X, F)
     return {"foldovers": int(folded.sum()), "min_angle_before_deg": float(a0.min()),
             "min_angle_after_deg": float(a1.min()), "max_angle_change_deg": float(np.abs(a1 - a0).max()),
             "max_move_h": float(np.linalg.norm(X - V, axis=1).max() / h),

@@ -15,7 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import DegenerateFaceError, MeshError
-from ..validation import as_vertices, check_faces_input, usable_triangles
+from ..validation import as_vertices, check_faces_input, face_array, usable_triangles
 from .elements import face_normals_areas
 from .orientation import orient_consistently
 
@@ -110,15 +110,9 @@ class TriMesh:
 
 def _as_faces(faces) -> tuple[np.ndarray, np.ndarray]:
     """Triangles and their source polygon from an (m, 3|4) array or a list of polygons."""
-    if not isinstance(faces, np.ndarray):
-        try:
-            A = np.asarray(faces)
-            if A.dtype != object and A.ndim == 2:
-                faces = A
-        except ValueError:  # ragged list of polygons
-            pass
-    if isinstance(faces, np.ndarray) and faces.ndim == 2 and faces.shape[1] >= 3:
-        F = faces.astype(np.int64, copy=False)
+    A = face_array(faces)
+    if A is not None and A.shape[1] >= 3:
+        F = A.astype(np.int64, copy=False)
         if F.shape[1] == 3:
             return F, np.arange(len(F))
         totals = np.full(len(F), F.shape[1])
@@ -230,5 +224,4 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
 
 
 def _polygon_count(faces) -> int:
-    A = faces if isinstance(faces, np.ndarray) else None
-    return len(A) if A is not None else len(faces)
+    return len(faces)

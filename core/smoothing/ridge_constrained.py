@@ -244,22 +244,22 @@ def smooth_keeping_lines(
         factorisation; direct otherwise (eps = 0, the paper's system, is ill-conditioned).
     """
     solver = _check_options(method, omega, lam, epsilon, iterations, solver)
+    if method == "bilateral" and (filter_iterations < 1 or not 0 < sigma_r < 2):
+        raise OptionError("filter_iterations must be >= 1 and sigma_r in (0, 2)")
     cache = DEFAULT_CACHE if cache is None else cache
     mesh = prepare_mesh(vertices, faces)
     V0 = mesh.V
     n = len(V0)
     idx, w, point_line = _line_rows(idx, w, point_line, n)
-    L = uniform_laplacian(n, mesh.E)
-    line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     t0 = time.perf_counter()
-    if method == "bilateral":
-        if filter_iterations < 1 or not 0 < sigma_r < 2:
-            raise OptionError("filter_iterations must be >= 1 and sigma_r in (0, 2)")
+    if method == "bilateral":  # no Laplacian, no factorisation
         cut = _cut_edges(mesh, idx, w, point_line, line_omega, barrier_lines)
         X = denoise(mesh, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut)
         if lam > 0:
             X = lam * V0 + (1.0 - lam) * X
         return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations)
+    L = uniform_laplacian(n, mesh.E)
+    line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     if method in ("normal_shrink", "normal_shrink_fixed"):
         fixed = line_vertices if method == "normal_shrink_fixed" else np.zeros(0, np.int64)
         X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)

@@ -25,13 +25,18 @@ def curve_attr(cv, name: str, width: int = 1, dtype=np.float32) -> np.ndarray:
     return out.reshape(n, width) if width > 1 else out
 
 
-def delete_curve_points(fo, sel: np.ndarray) -> None:
-    """Delete the points selected by the (n_points,) bool mask, as the user would in Edit Mode."""
+def edit_curves(fo) -> None:
+    """Make the Curves object ``fo`` the only selected, active object and enter its Edit Mode."""
     for o in bpy.context.selected_objects:
         o.select_set(False)
     bpy.context.view_layer.objects.active = fo
     fo.select_set(True)
     bpy.ops.object.mode_set(mode="EDIT")
+
+
+def delete_curve_points(fo, sel: np.ndarray) -> None:
+    """Delete the points selected by the (n_points,) bool mask, as the user would in Edit Mode."""
+    edit_curves(fo)
     bpy.ops.curves.select_all(action="DESELECT")
     fo.data.attributes[".selection"].data.foreach_set("value", sel)
     assert bpy.ops.curves.delete() == {"FINISHED"}

@@ -7,7 +7,7 @@ import re
 
 import numpy as np
 import pytest
-from helpers import curve_attr, mesh_object
+from helpers import curve_attr, edit_curves, mesh_object
 
 from core.lines.binding import valid_bindings
 from samples import shapes
@@ -20,11 +20,7 @@ def subdivided():
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
     fo = bpy.data.objects["Bump Features"]
     n0 = len(fo.data.points)
-    for o in bpy.context.selected_objects:
-        o.select_set(False)
-    bpy.context.view_layer.objects.active = fo
-    fo.select_set(True)
-    bpy.ops.object.mode_set(mode="EDIT")
+    edit_curves(fo)
     bpy.ops.curves.select_all(action="SELECT")
     assert bpy.ops.curves.subdivide(number_cuts=1) == {"FINISHED"}
     bpy.ops.object.mode_set(mode="OBJECT")
