@@ -29,7 +29,8 @@ class Orientation:
 
 
 def _interior_pairs(F: np.ndarray, n: int):
-    """(f0, f1, same direction) for every edge shared by exactly two triangles."""
+    """(f0, f1, same direction) for every edge shared by exactly two triangles, and (m,) bool:
+    the triangles with an edge that is not (a boundary or non-manifold edge)."""
     he = np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)
     key = np.minimum(he[:, 0], he[:, 1]) * n + np.maximum(he[:, 0], he[:, 1])
     order = np.argsort(key, kind="stable")
@@ -38,7 +39,9 @@ def _interior_pairs(F: np.ndarray, n: int):
     counts = np.diff(np.r_[starts, len(ks)])
     two = starts[counts == 2]
     h0, h1 = order[two], order[two + 1]
-    return h0 // 3, h1 // 3, he[h0, 0] == he[h1, 0]
+    open_face = np.zeros(len(F), bool)
+    open_face[order[np.repeat(counts != 2, counts)] // 3] = True
+    return h0 // 3, h1 // 3, he[h0, 0] == he[h1, 0], open_face
 
 
 def _signed_volumes(V: np.ndarray, F: np.ndarray, label: np.ndarray, k: int) -> np.ndarray:
@@ -50,7 +53,7 @@ def orient_consistently(V: np.ndarray, F: np.ndarray) -> Orientation:
     """Re-orient the triangles of every connected part consistently (see the module docstring)."""
     F = np.asarray(F, np.int64)
     m, n = len(F), len(V)
-    f0, f1, same = _interior_pairs(F, n)
+    f0, f1, same, open_face = _interior_pairs(F, n)
     nothing = np.zeros(m, bool)
     if not same.any():
         return Orientation(F, nothing, nothing.copy(), 0)
@@ -91,11 +94,6 @@ def orient_consistently(V: np.ndarray, F: np.ndarray) -> Orientation:
     F2 = F.copy()
     F2[flip] = F2[flip][:, ::-1]
     # final orientation of every fixed part: outward when closed, else the larger input area
-    he_all = np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)
-    ekey = np.minimum(he_all[:, 0], he_all[:, 1]) * n + np.maximum(he_all[:, 0], he_all[:, 1])
-    _, inv, cnt = np.unique(ekey, return_inverse=True, return_counts=True)
-    open_face = np.zeros(m, bool)
-    open_face[np.flatnonzero(cnt[inv.ravel()] != 2) // 3] = True
     boundary = np.zeros(k, bool)  # parts with a boundary or non-manifold edge (open)
     boundary[label[open_face]] = True
     vol = _signed_volumes(V, F2, label, k)
