@@ -111,11 +111,11 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     src[is_j] = disp[hi[near_k[is_j]]]
     offset = np.zeros((p, 3))
     shared = np.zeros(p, bool)
-    for _ in range(passes):
+    for k in range(passes):  # pass 0 always runs: it adds the rows that share a vertex with a handle
         conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h)
         shared |= conf & ~is_j
         new = conf & ~(is_j & (np.linalg.norm(src - target, axis=1) <= 1e-6 * h))
-        if not new.any() and _ > 0:
+        if k > 0 and not new.any():
             break
         is_j |= conf
         src[conf] = target[conf]

@@ -23,36 +23,40 @@ from scipy.spatial import cKDTree
 from ..mesh import TriMesh, face_normals_areas
 from .feature_line import FeatureLine
 
-__all__ = ["CREASE_ANGLE", "crease_edges", "crease_lines", "clear_of_creases", "crease_noise", "auto_crease_angle"]
+__all__ = ["CREASE_ANGLE", "dihedral_angles", "crease_edges", "crease_lines", "clear_of_creases", "crease_noise",
+           "auto_crease_angle"]
 
 CREASE_ANGLE = 35.0  # degrees
 NOISY_P75 = 15.0  # degrees: above this typical dihedral angle a mesh is a scan or noisy, not a CAD part
 NOISE_FACTOR = 3.0  # a crease must be this many times sharper than the typical edge
 
 
-def crease_noise(mesh: TriMesh) -> float:
+def crease_noise(mesh: TriMesh, dihedral: tuple[np.ndarray, np.ndarray] | None = None) -> float:
     """The typical dihedral angle of the mesh (75th percentile over interior edges, degrees): near
-    0 on CAD parts and smooth meshes, 10-20 on scans and coarse organic models, 25+ when noisy."""
-    _, dih, _ = crease_edges(mesh, 180.0)
+    0 on CAD parts and smooth meshes, 10-20 on scans and coarse organic models, 25+ when noisy.
+    ``dihedral``: ``dihedral_angles(mesh)`` when already computed."""
+    dih, _ = dihedral_angles(mesh) if dihedral is None else dihedral
     inner = mesh.edge_faces[:, 1] >= 0
     return float(np.percentile(dih[inner], 75)) if inner.any() else 0.0
 
 
-def auto_crease_angle(mesh: TriMesh, angle: float = CREASE_ANGLE) -> tuple[float | None, float]:
+def auto_crease_angle(mesh: TriMesh, angle: float = CREASE_ANGLE,
+                      dihedral: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[float | None, float]:
     """(the crease threshold for this mesh, or None for no creases; its typical dihedral angle).
 
     Creases are exact lines only where the mesh is clean enough for an edge's angle to mean a
     crease: on a noisy mesh (typical angle above NOISY_P75) every edge is "sharp" and the smooth
     lines (with the noise settings) are the better answer. Otherwise the threshold is ``angle``,
     raised to NOISE_FACTOR times the typical angle on rough meshes."""
-    noise = crease_noise(mesh)
+    noise = crease_noise(mesh, dihedral)
     if noise > NOISY_P75:
         return None, noise
     return max(angle, NOISE_FACTOR * noise), noise
 
 
-def crease_edges(mesh: TriMesh, angle: float = CREASE_ANGLE, sharp: np.ndarray | None = None):
-    """(k,) bool crease mask over ``mesh.E``, (k,) dihedral angles (degrees), (k,) bool convex."""
+def dihedral_angles(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
+    """(k,) angle between the two face normals of every edge of ``mesh.E`` (degrees; 0 on
+    boundary and non-manifold edges) and (k,) bool: the edge is convex."""
     V, F, E, ef = mesh.V, mesh.F, mesh.E, mesh.edge_faces
     inner = ef[:, 1] >= 0
     N = face_normals_areas(V, F)[0]
@@ -66,6 +70,15 @@ def crease_edges(mesh: TriMesh, angle: float = CREASE_ANGLE, sharp: np.ndarray |
                                                                         Fi[:, 1], Fi[:, 2]))
     convex = np.zeros(len(E), bool)
     convex[inner] = np.einsum("ij,ij->i", N[f0], V[far] - V[a]) < 0
+    return dih, convex
+
+
+def crease_edges(mesh: TriMesh, angle: float = CREASE_ANGLE, sharp: np.ndarray | None = None,
+                 dihedral: tuple[np.ndarray, np.ndarray] | None = None):
+    """(k,) bool crease mask over ``mesh.E``, (k,) dihedral angles (degrees), (k,) bool convex."""
+    V, E, ef = mesh.V, mesh.E, mesh.edge_faces
+    dih, convex = dihedral_angles(mesh) if dihedral is None else dihedral
+    inner = ef[:, 1] >= 0
     crease = inner & (dih > angle)
     if sharp is not None and len(sharp):
         n = len(V)
@@ -113,14 +126,14 @@ def _chains(E: np.ndarray, kind: np.ndarray, n: int):
 
 
 def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarray | None = None,
-                 min_length: float = 4.0, half_box: float | None = None):
+                 min_length: float = 4.0, dihedral: tuple[np.ndarray, np.ndarray] | None = None):
     """Crease lines of ``mesh`` as FeatureLine records (kind "ridge" or "valley", crease=True).
 
     ``strength`` is sum(theta_e |e|) / h (theta in radians: the crease's integrated turning,
     comparable to a smooth line's integral of |k|); ``sharpness`` the mean dihedral angle in
     degrees. Returns (lines, (n,) bool crease vertices)."""
     n = mesh.n_vertices
-    crease, dih, convex = crease_edges(mesh, angle, sharp)
+    crease, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
     ids = np.flatnonzero(crease)
     on = np.zeros(n, bool)
     if not len(ids):

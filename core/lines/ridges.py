@@ -29,7 +29,7 @@ from scipy.sparse import csgraph
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
-from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines
+from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
 
@@ -280,11 +280,13 @@ def extract_feature_lines(
     if not 0.0 < crease_angle < 180.0:
         raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
     settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
+    dihedral = dihedral_angles(mesh) if creases else None  # one pass over the edges for both uses
     if creases == "auto":
-        angle, noise = auto_crease_angle(mesh, crease_angle)
+        angle, noise = auto_crease_angle(mesh, crease_angle, dihedral)
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
     if settings["creases"]:
-        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length)
+        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length,
+                                  dihedral=dihedral)
         wanted = {"ridges": ("ridge",), "valleys": ("valley",)}.get(mode, ("ridge", "valley"))
         lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
         lines += [ln for ln in clines if ln.kind in wanted]
