@@ -120,8 +120,8 @@ def render(path: Path, V, F, lines=(), *, view=(1, -1, 0.8), zoom=1.0, target=No
     scale = float(np.max(ext))
     r = r or scale * 0.0035
     _lines_objects(lines, r)
-    for polylines, colour in extra:
-        t = _tubes(polylines, r * 1.3)
+    for polylines, colour, *rel in extra:  # (polylines, colour[, tube radius relative to the lines'])
+        t = _tubes(polylines, r * (rel[0] if rel else 1.3), sides=4 if rel else 6)
         if t is not None:
             _object("extra", *t, colour=colour)
     c = 0.5 * (V.max(0) + V.min(0)) if target is None else np.asarray(target, float)
@@ -282,13 +282,23 @@ def edits_strip(size=(330, 280)) -> str:
             f" {inv.foldovers}, {pulled.quality['foldovers']}, {restored.foldovers}")
 
 
-def crease_closeup(size=SIZE) -> str:
+def crease_closeup(size=(700, 525)) -> str:
     V, F, faces, h = _mesh("libigl_fandisk.off")
     res = core.extract_feature_lines(V, faces)
     ln = res.lines[_longest_crease(res)]
-    c = ln.points[len(ln.points) // 2]
-    render(OUT / "crease_closeup.png", V, F, res.lines, view=(1.0, -1.0, 1.2), target=c, zoom=8.0, r=h * 0.08,
-           size=size)
+    k = len(ln.points) // 2
+    c = ln.points[k]
+    # look down the crease's bisector, tilted along it, with the mesh edges nearby drawn thin and dark
+    N, A = face_normals_areas(V, F)
+    near_faces = np.linalg.norm(V[F].mean(axis=1) - c, axis=1) < 7 * h
+    along = ln.points[min(k + 1, len(ln.points) - 1)] - ln.points[max(k - 1, 0)]
+    bis = (N[near_faces] * A[near_faces, None]).sum(0)
+    view = bis / np.linalg.norm(bis) + 0.5 * along / np.linalg.norm(along)
+    E = np.unique(np.sort(np.concatenate([F[near_faces][:, [0, 1]], F[near_faces][:, [1, 2]],
+                                          F[near_faces][:, [2, 0]]]), axis=1), axis=0)
+    wire = [([(V[e], False) for e in E], (0.25, 0.25, 0.25, 1), 0.3)]
+    render(OUT / "crease_closeup.png", V, F, res.lines, view=tuple(view), target=c, zoom=6.0, r=h * 0.07,
+           extra=wire, size=size)
     on = np.abs(ln.points - V[np.where(ln.t == 0, ln.edges[:, 0], ln.edges[:, 1])]).max()
     return f"close-up of a fandisk crease: its points sit on the mesh vertices (largest distance {on:.1e})"
 
