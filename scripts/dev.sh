@@ -6,14 +6,15 @@
 #                          (Python 3.13), each in its own venv from requirements/blender-*.txt
 #   scripts/dev.sh build   per-platform, per-Python extension zips in dist/ (downloads wheels)
 #   scripts/dev.sh gallery render the README's pictures into docs/images/ and rewrite their captions
-# Idempotent: the venv is rebuilt only when requirements.txt changes.
+# Idempotent: the venv is rebuilt only when requirements.txt or pyproject.toml changes (the venv holds
+# the checkout as an editable install: the crestline command and crestline.core).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 PY=${PYTHON:-python3.11}
 command -v "$PY" >/dev/null 2>&1 || PY=python3
 VENV=.venv
 stamp="$VENV/.requirements.sha256"
-want=$(sha256sum requirements.txt | cut -d' ' -f1)
+want=$(cat requirements.txt pyproject.toml | sha256sum | cut -d' ' -f1)
 if [ ! -x "$VENV/bin/python" ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
   "$PY" -m venv "$VENV"
   "$VENV/bin/python" -m pip install --quiet --disable-pip-version-check -r requirements.txt
@@ -38,7 +39,7 @@ matrix_venv() {
   dir=".venv-$name"
   py=$(find_python "$(sed -n 's/^# python: *//p' "$req" | head -1)") || return 1
   stampv="$dir/.requirements.sha256"
-  wantv=$(sha256sum "$req" | cut -d' ' -f1)
+  wantv=$(cat "$req" pyproject.toml | sha256sum | cut -d' ' -f1)
   if [ ! -x "$dir/bin/python" ] || [ "$(cat "$stampv" 2>/dev/null)" != "$wantv" ]; then
     rm -rf "$dir"
     "$py" -m venv "$dir"

@@ -83,13 +83,20 @@ def test_no_import_circle():
 
 def test_core_never_imports_the_blender_layer_or_the_samples():
     for p in (ROOT / "core").rglob("*.py"):
-        bad = _imports(p, roots=("operators", "panels", "samples", "tests", "bpy"))
+        bad = _imports(p, roots=("operators", "panels", "samples", "tests", "bpy", "cli", "crestline"))
+        assert not bad, (p, bad)
+
+
+def test_the_command_uses_only_the_core():
+    """cli/ (installed as ``crestline``) reaches the core relatively and never Blender or samples."""
+    for p in (ROOT / "cli").rglob("*.py"):
+        bad = _imports(p, roots=("operators", "panels", "samples", "tests", "bpy", "core"))
         assert not bad, (p, bad)
 
 
 def test_samples_are_not_shipped():
     manifest = (ROOT / "blender_manifest.toml").read_text()
-    assert '"/samples/"' in manifest and '"/tests/"' in manifest
+    assert '"/samples/"' in manifest and '"/tests/"' in manifest and '"/cli/"' in manifest
     build = (ROOT / "scripts" / "build.py").read_text()
     shipped = re.search(r"PACKAGE_FILES = \[(.*?)\]", build).group(1)
-    assert "samples" not in shipped and "tests" not in shipped
+    assert "samples" not in shipped and "tests" not in shipped and "cli" not in shipped
