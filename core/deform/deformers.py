@@ -30,6 +30,7 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import face_edges, vertex_adjacency
 from ..mesh.laplacian import cotangent_laplacian, cotangent_weights, uniform_laplacian
+from ..progress import checkpoint
 from .rotations import closest_rotations, improve_rotations, rotations_to_quaternions
 
 __all__ = ["DeformSystem", "LaplacianDeformer", "ARAPDeformer", "WEIGHTS", "HARD_TOL"]
@@ -286,6 +287,7 @@ class ARAPDeformer(_Base):
         self.energies = []
         prev = None
         for it in range(max(1, iterations)):
+            checkpoint(it / max(1, iterations))
             R = self.rotations(X, warm=it > 0 or (warm and self._q is not None))
             X = self._assemble(self._solve_with(self._rhs(R), targets, tol=1e-12, max_iter=200))
             if record or tol > 0:

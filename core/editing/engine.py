@@ -38,6 +38,7 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..mesh import corner_angles, face_normals_areas, grow_rings, submesh
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..mesh.laplacian import cotangent_laplacian
+from ..progress import checkpoint
 from ..validation import as_indices, as_per_vertex, as_points
 from .tensor import (
     CurvatureTopology,
@@ -425,6 +426,7 @@ def _lbfgs(T: _Terms, free: np.ndarray, pre, *, max_iterations, tol, window, mem
     msg = ""
     it = 0
     for it in range(1, max_iterations + 1):
+        checkpoint((it - 1) / max_iterations)
         d = _two_loop(g, pg, S, Yh, PY, rho, gamma, tmp)
         slope = _vdot(g, d)
         if slope >= 0:  # not a descent direction: restart from the preconditioned gradient

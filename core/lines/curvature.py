@@ -32,6 +32,7 @@ import scipy.sparse as sp
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
+from ..progress import checkpoint
 
 __all__ = ["CurvatureField", "principal_curvatures", "curvature_field", "smooth_extremality"]
 
@@ -223,6 +224,7 @@ def curvature_field(
     ok_all = np.zeros(n, dtype=bool)
     ref = mesh.referenced()
     for s0 in range(0, n, chunk):
+        checkpoint(s0 / n)
         sl = slice(s0, min(n, s0 + chunk))
         Q = np.take(V, idx[sl], axis=0) - V[sl, None, :]
         w = -Nv[sl]

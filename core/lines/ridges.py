@@ -29,6 +29,7 @@ from scipy.sparse import csgraph
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
+from ..progress import checkpoint, stage
 from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
@@ -266,12 +267,15 @@ def extract_feature_lines(
         raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
                           f"and {MAX_NEIGHBOURS} vertices")
     t1 = time.perf_counter()
+    checkpoint(0.1)
     nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours)
     t1b = time.perf_counter()
-    fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
-    passes = max(smoothing, float32_passes(mesh))
+    with stage(0.4, 0.95):  # at 100k: prepare 0.1 of the time, neighbourhoods 0.3, fits 0.55
+        fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
+    passes = max(smoothing, float32_passes(mesh, fld))
     fld = smooth_extremality(mesh, fld, passes)
     t2 = time.perf_counter()
+    checkpoint(0.95)
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
                                   min_sharpness=min_sharpness, min_length=min_length,
                                   min_mean_sharpness=min_mean_sharpness)
@@ -298,19 +302,28 @@ def extract_feature_lines(
     )
 
 
-#: float32 rounding of the positions relative to h above which the extremality (a third
-#: derivative) is smoothed: measured on ellipsoids stored as float32, 400k vertices
-#: (rounding 2.5e-5 h) break the salient ridge into 5 pieces without, one closed line with 10
-#: passes (mean distance to the true ridge 0.07 h, float64: 0.014 h); 1M vertices still break
+#: float32 rounding of the positions (eps32 |V|max / h) against the extremality's own scale
+#: (median |e| h^2, scale-free) above which the extremality (a third derivative) is smoothed.
+#: Measured with the positions rounded to float32: ellipsoids of 200k vertices (ratio 0.14)
+#: keep their one salient ridge without smoothing, 300k (0.26) break it into 3 pieces and
+#: 400k (0.37) into 5, one closed line with 10 passes (mean distance to the true ridge 0.07 h,
+#: float64: 0.014 h); the fandisk (rounding 2.1e-5 h but sharp features, ratio 0.002) gives
+#: the float64 lines edge for edge without smoothing and loses 7 valleys with it.
+#: Below FLOAT32_ROUNDING (ellipsoids of 100k, 1.3e-5 h, are fine) nothing is smoothed at all.
 FLOAT32_ROUNDING = 1.5e-5
+FLOAT32_RATIO = 0.2
 FLOAT32_PASSES = 10
 
 
-def float32_passes(mesh: TriMesh) -> int:
+def float32_passes(mesh: TriMesh, fld: CurvatureField) -> int:
     """Extremality smoothing passes that positions stored as float32 (as Blender stores them)
-    need at this mesh's scale: 0 for float64 data or when the rounding is far below h."""
+    need: 0 for float64 data, or when the rounding is small against the extremality's scale."""
     V = mesh.V
     rounding = float(np.finfo(np.float32).eps * np.abs(V).max()) / mesh.h
-    if rounding < FLOAT32_ROUNDING or not np.array_equal(V, V.astype(np.float32)):
+    v = fld.valid
+    if rounding < FLOAT32_ROUNDING or not v.any() or not np.array_equal(V, V.astype(np.float32)):
+        return 0
+    scale = max(float(np.median(np.abs(fld.e1[v]))), float(np.median(np.abs(fld.e2[v])))) * mesh.h**2
+    if rounding < FLOAT32_RATIO * scale:
         return 0
     return FLOAT32_PASSES

@@ -28,6 +28,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..mesh import TriMesh, face_normals_areas
+from ..progress import checkpoint, stage
 
 __all__ = ["SIGMA_R", "filter_normals", "follow_normals", "denoise"]
 
@@ -104,7 +105,8 @@ def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_
     Nt = [np.ascontiguousarray(N[order, c], dtype=np.float32) for c in range(3)]
     chunks = _chunks(m, THREADS)
     with ThreadPoolExecutor(len(chunks)) as pool:  # NumPy releases the GIL in these kernels
-        for _ in range(iterations):
+        for it in range(iterations):
+            checkpoint(it / iterations)
             parts = list(pool.map(partial(_filter_step, Nt, nbr, ws, inv), chunks))
             Nt = [np.concatenate([p[c] for p in parts]) for c in range(3)]
     out = np.empty((m, 3))
@@ -163,7 +165,8 @@ def follow_normals(V: np.ndarray, F: np.ndarray, N: np.ndarray, *, iterations: i
     wsum = np.maximum(np.asarray(FV.sum(axis=1)).ravel(), 1e-12)[:, None]
     Mv = (FV @ np.einsum("fi,fj->fij", N, N).reshape(m, 9)).reshape(n, 3, 3)
     X = np.array(V, float)
-    for _ in range(iterations):
+    for it in range(iterations):
+        checkpoint(it / iterations)
         s = np.einsum("fc,fc->f", N, X[F].sum(axis=1)) / 3.0  # n_f . c_f
         disp = (FV @ (s[:, None] * N) - np.einsum("vij,vj->vi", Mv, X)) / wsum
         if fixed is not None:
@@ -180,9 +183,11 @@ def denoise(mesh: TriMesh, *, iterations: int = 40, sigma_r: float = SIGMA_R, ve
             cut_edges: np.ndarray | None = None, keep_volume: bool = True) -> np.ndarray:
     """Filtered normals, then vertices that follow them; a closed mesh keeps its volume."""
     V, F = mesh.V, mesh.F
-    N = filter_normals(mesh, V, iterations=iterations, sigma_r=sigma_r, cut_edges=cut_edges)
+    with stage(0.0, 0.8):
+        N = filter_normals(mesh, V, iterations=iterations, sigma_r=sigma_r, cut_edges=cut_edges)
     used = mesh.referenced()
-    X = follow_normals(V, F, N, iterations=vertex_iterations, fixed=~used)
+    with stage(0.8, 1.0):
+        X = follow_normals(V, F, N, iterations=vertex_iterations, fixed=~used)
     closed = (mesh.edge_faces >= 0).all()
     if keep_volume and closed:
         v0, v1 = _volume(V, F), _volume(X, F)

@@ -32,6 +32,7 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
+from ..progress import checkpoint
 from ..validation import as_indices, as_points
 from .normal_filter import SIGMA_R, denoise
 
@@ -292,7 +293,8 @@ def smooth_keeping_lines(
     C = rows_matrix(idx, w, n) if use_lines else None
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
     X = V0
-    for _ in range(iterations):
+    for it in range(iterations):
+        checkpoint(it / iterations)
         rhs = L.T @ (lv[:, None] * (L @ X))
         if use_lines:
             rhs = rhs + C.T @ ((om**2)[:, None] * c)

@@ -81,3 +81,19 @@ def test_fandisk_creases_are_exact_connected_lines():
             others = [q for k, q in ends if k != i]
             d = np.linalg.norm(np.asarray(others) - p, axis=1)
             assert not ((d > 0) & (d < m.h)).any()
+
+
+@needs_shared
+@pytest.mark.parametrize("name", ["libigl_fandisk.off", "c3d_rocker-arm.obj", "libigl_fertility.off"])
+def test_float32_positions_give_the_float64_lines(name):
+    """Blender stores positions in float32. On real meshes (the fandisk's rounding is 2.1e-5 h,
+    as large as a 300k ellipsoid's, but its extremality is 100x stronger) that must not change
+    the lines: same lines, edge for edge, no extremality smoothing."""
+    V, faces = read_mesh(MESHES / name)
+    a = extract_feature_lines(V, faces)
+    b = extract_feature_lines(V.astype(np.float32).astype(np.float64), faces)
+    assert b.settings["smoothing"] == 0
+    assert [(x.kind, x.crease, x.closed) for x in a.lines] == [(x.kind, x.crease, x.closed) for x in b.lines]
+    for x, y in zip(a.lines, b.lines, strict=True):
+        assert np.array_equal(x.edges, y.edges)
+        assert np.abs(x.points - y.points).max() < 1e-3 * a.h
