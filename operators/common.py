@@ -54,10 +54,13 @@ class SceneDefaults:
     def poll(cls, context):
         return poll_lines(cls, context)
 
-    def invoke(self, context, event):
+    def take_scene_defaults(self, context) -> None:
         s = getattr(context.scene, "crestline", None)
         if s is not None:
             for k in self.option_names:
                 if not self.properties.is_property_set(k):
                     setattr(self, k, getattr(s, k))
+
+    def invoke(self, context, event):
+        self.take_scene_defaults(context)
         return self.execute(context)

@@ -14,15 +14,16 @@ import time
 
 import numpy as np
 
-from ..core import CrestlineError
 from ..core.editing.lines import add_feature, edit_feature
 from ..core.mesh import chain_edges
-from . import feature_io, mesh_io, shape_keys
+from ..core.progress import stage
+from . import feature_io, shape_keys
+from .background import BackgroundWork, Work
 from .common import poll_lines
-from .curvature_run import KIND_NAMES, Progress, line_choice, read_bound, report_solve
+from .curvature_run import KIND_NAMES, line_choice, read_bound, solve_messages
 
 
-class _LineEdit:
+class _LineEdit(BackgroundWork):
     bl_options = {"REGISTER", "UNDO"}
     op_name = ""
     curve_index: IntProperty(name="Curve", default=-1, min=-1, description="Curve to edit; -1: the selected ones")
@@ -37,29 +38,32 @@ class _LineEdit:
     def extra(self) -> dict:
         return {}
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        prog = Progress(context, self.iterations)
-        try:
-            mesh_obj, fo, V, F = read_bound(context)
-            feature_io.require_points(fo.data)
-            X = shape_keys.current_shape(mesh_obj)
-            kinds = feature_io.curve_kinds(fo.data)
-            pts = feature_io.read_feature_points(fo.data)
-            for c in line_choice(fo, self.curve_index):  # one solve per chosen line
+        mesh_obj, fo, V, F = read_bound(context)
+        feature_io.require_points(fo.data)
+        X0 = shape_keys.current_shape(mesh_obj)
+        kinds = feature_io.curve_kinds(fo.data)
+        pts = feature_io.read_feature_points(fo.data)
+        chosen = line_choice(fo, self.curve_index)
+        op, width, iterations, extra = self.op_name, self.width or None, self.iterations, self.extra()
+        label = self.bl_label
+
+        def compute():
+            X, res = X0, None
+            for i, c in enumerate(chosen):  # one solve per chosen line
                 P = pts["position"][pts["curve_of_point"] == c]
-                res = edit_feature(X, F, P, KIND_NAMES[int(kinds[c])], self.op_name,
-                                   width=self.width or None, max_iterations=self.iterations, progress=prog,
-                                   **self.extra())
+                with stage(i / len(chosen), (i + 1) / len(chosen)):
+                    res = edit_feature(X, F, P, KIND_NAMES[int(kinds[c])], op, width=width,
+                                       max_iterations=iterations, **extra)
                 X = res.X
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        finally:
-            prog.end()
-        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, X)
-        report_solve(self, mesh_obj, res, t0, self.bl_label)
-        return {"FINISHED"}
+            return res
+
+        def finish(res):
+            shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+            return solve_messages(mesh_obj, res, t0, label)
+
+        return Work(compute, finish, size=len(V), what=f"{label.lower()} of '{mesh_obj.name}'", target=mesh_obj)
 
 class MESH_OT_crestline_sharpen(_LineEdit, bpy.types.Operator):
     """Sharpen the selected ridge (kmax x s) or valley (kmin x s) with a smooth band"""
@@ -86,7 +90,7 @@ class MESH_OT_crestline_erase(_LineEdit, bpy.types.Operator):
     bl_label = "Erase Feature Line"
     op_name = "erase"
 
-class MESH_OT_crestline_add_feature(bpy.types.Operator):
+class MESH_OT_crestline_add_feature(BackgroundWork, bpy.types.Operator):
     """Make a ridge or valley along a drawn curve: a selected edge path (mesh Edit Mode), another
     selected Curves object (drawn on the surface) or selected curves of the feature object; the
     line joins the feature object"""
@@ -128,23 +132,22 @@ class MESH_OT_crestline_add_feature(bpy.types.Operator):
         pts = feature_io.read_feature_points(fo.data)
         return pts["position"][pts["curve_of_point"] == c], c
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        prog = Progress(context, self.iterations)
-        try:
-            mesh_obj, fo, V, F = read_bound(context)
-            P, c = self._drawn(context, mesh_obj, fo)
-            res = add_feature(shape_keys.current_shape(mesh_obj), F, P, self.kind, s=self.factor, width=self.width,
-                              max_iterations=self.iterations, progress=prog)
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        finally:
-            prog.end()
-        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
-        c = feature_io.add_or_mark_curve(fo.data, P if c is None else None, c, self.kind)
-        report_solve(self, mesh_obj, res, t0, f"Add {self.kind} (curve {c})")
-        return {"FINISHED"}
+        mesh_obj, fo, V, F = read_bound(context)
+        P, c = self._drawn(context, mesh_obj, fo)
+        X0 = shape_keys.current_shape(mesh_obj)
+        kind, factor, width, iterations = self.kind, self.factor, self.width, self.iterations
+
+        def compute():
+            return add_feature(X0, F, P, kind, s=factor, width=width, max_iterations=iterations)
+
+        def finish(res):
+            shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+            ci = feature_io.add_or_mark_curve(fo.data, P if c is None else None, c, kind)
+            return solve_messages(mesh_obj, res, t0, f"Add {kind} (curve {ci})")
+
+        return Work(compute, finish, size=len(V), what=f"adding a {kind} to '{mesh_obj.name}'", target=mesh_obj)
 
 
 LINE_OPS = (MESH_OT_crestline_sharpen, MESH_OT_crestline_blur, MESH_OT_crestline_erase)

@@ -13,12 +13,14 @@ import numpy as np
 from ..core import CrestlineError
 from ..core.editing.regions import edit_region, planarize_enclosing_lines
 from ..core.lines.segmentation import segment_by_lines
+from ..core.progress import stage
 from . import feature_io, mesh_io, region_io, shape_keys
+from .background import BackgroundWork, Work
 from .common import poll_lines
-from .curvature_run import Progress, report_solve
+from .curvature_run import solve_messages
 
 
-class _RegionEdit:
+class _RegionEdit(BackgroundWork):
     bl_options = {"REGISTER", "UNDO"}
     op_name = ""
     region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: the selected faces'")
@@ -55,52 +57,58 @@ class _RegionEdit:
             raise CrestlineError("the selected faces belong to no region (degenerate faces): select others")
         return wanted
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        prog = Progress(context, self.iterations)
-        try:
-            in_edit = context.active_object is not None and context.active_object.mode == "EDIT"
-            mesh_obj, fo = feature_io.resolve_objects(context)  # flushes a mesh Edit Mode, selection included
-            me = mesh_obj.data
-            V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
-            flines = feature_io.feature_lines(fo.data, V, Ft)
-            _, poly_region = segment_by_lines(V, polys, flines)
-            wanted = self._wanted(me, poly_region, in_edit)
-            X = shape_keys.current_shape(mesh_obj)
-            planarized, P = "", None
-            if self.op_name == "flatten" and self.planarize:
-                X, new, offset = planarize_enclosing_lines(X, Ft, poly_region[tri_src], wanted, flines)
+        in_edit = context.active_object is not None and context.active_object.mode == "EDIT"
+        mesh_obj, fo = feature_io.resolve_objects(context)  # flushes a mesh Edit Mode, selection included
+        me = mesh_obj.data
+        V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
+        flines = feature_io.feature_lines(fo.data, V, Ft)
+        _, poly_region = segment_by_lines(V, polys, flines)
+        wanted = self._wanted(me, poly_region, in_edit)
+        X0 = shape_keys.current_shape(mesh_obj)
+        P0 = feature_io.point_vectors(fo.data)
+        op, s, iterations, soften = self.op_name, self.factor_value(), self.iterations, self.soften_conflicts
+        planarize = op == "flatten" and self.planarize
+        label = self.bl_label
+        tri_region = poly_region[tri_src]
+        line_vertices = [np.unique(ln.edges) for ln in flines]
+
+        def compute():
+            X, P, planarized = X0, None, ""
+            if planarize:
+                with stage(0.0, 0.2):
+                    X, new, offset = planarize_enclosing_lines(X, Ft, tri_region, wanted, flines)
                 if new:  # the curves move with the border, written once the edit has succeeded
-                    P = feature_io.point_vectors(fo.data)
+                    P = P0.copy()
                     for i, (m, Q) in new.items():
                         P[flines[i].point_index[m]] = Q
                     planarized = (f"; planarized the border ({sum(int(m.sum()) for m, _ in new.values())} line points, "
                                   f"up to {offset:.2f} h off their plane) and deformed the mesh to follow")
-            line_vertices = [np.unique(ln.edges) for ln in flines]
-            res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
-                              max_iterations=self.iterations, progress=prog, lines=line_vertices)
-            if self.soften_conflicts and res.diagnostics.get("conflicts"):
-                res = edit_region(X, Ft, poly_region[tri_src], wanted, self.op_name, s=self.factor_value(),
-                                  max_iterations=self.iterations, progress=prog, lines=line_vertices,
-                                  soften=res.diagnostics["relaxation"]["soften"])
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        finally:
-            prog.end()
-        shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
-        if P is not None:
-            feature_io.set_point_vectors(fo.data, P)
-        # the labels used, so the panel and Select Feature Region agree with this edit
-        region_io.write_regions(mesh_obj, fo, poly_region)
-        report_solve(self, mesh_obj, res, t0, f"{self.bl_label} (regions {wanted}){planarized}")
-        conflicts = res.diagnostics.get("conflicts") or []
-        if conflicts:
-            names = ", ".join(f"curve {flines[i].index} (pin force {f:.2g})" for i, f in conflicts)
-            self.report({"WARNING"}, f"Conflict: the pinned feature line(s) {names} cannot hold while the region "
-                        "meets its curvature targets; enable 'Soften Conflicting Lines' (redo panel) to relax them, "
-                        "or turn on 'Planarize Lines First'")
-        return {"FINISHED"}
+            with stage(0.2 if planarize else 0.0, 1.0):
+                res = edit_region(X, Ft, tri_region, wanted, op, s=s, max_iterations=iterations, lines=line_vertices)
+                if soften and res.diagnostics.get("conflicts"):
+                    res = edit_region(X, Ft, tri_region, wanted, op, s=s, max_iterations=iterations,
+                                      lines=line_vertices, soften=res.diagnostics["relaxation"]["soften"])
+            return res, P, planarized
+
+        def finish(out):
+            res, P, planarized = out
+            shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+            if P is not None:
+                feature_io.set_point_vectors(fo.data, P)
+            # the labels used, so the panel and Select Feature Region agree with this edit
+            region_io.write_regions(mesh_obj, fo, poly_region)
+            msgs = solve_messages(mesh_obj, res, t0, f"{label} (regions {wanted}){planarized}")
+            conflicts = res.diagnostics.get("conflicts") or []
+            if conflicts:
+                names = ", ".join(f"curve {flines[i].index} (pin force {f:.2g})" for i, f in conflicts)
+                msgs.append(("WARNING", f"Conflict: the pinned feature line(s) {names} cannot hold while the region "
+                                        "meets its curvature targets; enable 'Soften Conflicting Lines' (redo panel) "
+                                        "to relax them, or turn on 'Planarize Lines First'"))
+            return msgs
+
+        return Work(compute, finish, size=len(V), what=f"{label.lower()} of '{mesh_obj.name}'", target=mesh_obj)
 
 class MESH_OT_crestline_region_flatten(_RegionEdit, bpy.types.Operator):
     """Flatten a region bounded by feature lines (target curvatures 0)"""

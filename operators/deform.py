@@ -7,9 +7,9 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..core import CrestlineError
 from ..core.deform.job import deform_to_curves
 from . import feature_io, mesh_io, shape_keys
+from .background import BackgroundWork, Work
 from .common import SceneDefaults, with_props
 
 METHOD_ITEMS = [
@@ -46,21 +46,28 @@ deform_props = with_props(DEFORM_PROPS)
 OPTION_NAMES = tuple(DEFORM_PROPS)
 
 
-def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cache: dict | None = None):
-    """Read -> core.deform_to_curves -> shape key. Returns the core result.
-
-    ``anchor_cache`` (the live preview's) keeps the anchor group's vertices between updates:
-    Blender has no bulk reader for vertex-group weights, so reading them loops over vertices.
-    """
+def prepare(mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cache: dict | None = None):
+    """Read the Blender data for ``core.deform_to_curves``: (V, its keyword arguments)."""
     V, F, topo = mesh_io.read_bound_mesh(mesh_obj, feat_obj)
     pts = feature_io.read_feature_points(feat_obj.data)
-    res = deform_to_curves(
-        V, F, **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],
+    kw = dict(
+        **pts, method=opts["method"], omega=opts["handle_weight"], hard=opts["hard"],
         iterations=opts["iterations"], free_unmoved_lines=opts["free_unmoved"],
         anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
         roi_regions=opts.get("roi_regions", False), closed=feature_io.curve_cyclic(feat_obj.data),
         junction_length=opts.get("junction_length", 6.0), topology=topo, require_moved=require_moved,
     )
+    return V, F, kw
+
+
+def run(context, mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cache: dict | None = None):
+    """Read -> core.deform_to_curves -> shape key, at once (live preview, line adjustments).
+
+    ``anchor_cache`` (the live preview's) keeps the anchor group's vertices between updates:
+    Blender has no bulk reader for vertex-group weights, so reading them loops over vertices.
+    """
+    V, F, kw = prepare(mesh_obj, feat_obj, opts, require_moved=require_moved, anchor_cache=anchor_cache)
+    res = deform_to_curves(V, F, **kw)
     shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
     return res
 
@@ -77,7 +84,7 @@ def _anchors(mesh_obj, group: str, topo: str, cache: dict | None):
 
 
 @deform_props
-class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
+class MESH_OT_crestline_deform(BackgroundWork, SceneDefaults, bpy.types.Operator):
     """Deform the mesh so that it follows its edited feature curves (result in shape key "Crestline")"""
 
     bl_idname = "mesh.crestline_deform"
@@ -85,22 +92,24 @@ class MESH_OT_crestline_deform(SceneDefaults, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     option_names = OPTION_NAMES
 
-    def execute(self, context):
-        try:
-            mesh_obj, fo = feature_io.resolve_objects(context)
-            res = run(context, mesh_obj, fo, {k: getattr(self, k) for k in OPTION_NAMES})
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        for w in res.warnings:
-            self.report({"WARNING"}, w)
-        q = res.quality
-        self.report({"INFO"}, f"{mesh_obj.name}: {res.n_handles} handle and {res.n_anchors} anchor points "
-                    f"({res.n_projected} projected); handle error {res.handle_error / res.h:.3f} h, fold-overs "
-                    f"{q['foldovers']}, largest move {q['max_move_h']:.1f} h, smallest angle "
-                    f"{q['min_angle_before_deg']:.1f} -> {q['min_angle_after_deg']:.1f} deg (largest change "
-                    f"{q['max_angle_change_deg']:.0f} deg); {res.seconds:.2f} s ({res.backend})")
-        return {"FINISHED"}
+    def plan(self, context) -> Work:
+        mesh_obj, fo = feature_io.resolve_objects(context)
+        V, F, kw = prepare(mesh_obj, fo, {k: getattr(self, k) for k in OPTION_NAMES})
+
+        def compute():
+            return deform_to_curves(V, F, **kw)
+
+        def finish(res):
+            shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+            q = res.quality
+            return [("WARNING", w) for w in res.warnings] + [(
+                "INFO", f"{mesh_obj.name}: {res.n_handles} handle and {res.n_anchors} anchor points "
+                f"({res.n_projected} projected); handle error {res.handle_error / res.h:.3f} h, fold-overs "
+                f"{q['foldovers']}, largest move {q['max_move_h']:.1f} h, smallest angle "
+                f"{q['min_angle_before_deg']:.1f} -> {q['min_angle_after_deg']:.1f} deg (largest change "
+                f"{q['max_angle_change_deg']:.0f} deg); {res.seconds:.2f} s ({res.backend})")]
+
+        return Work(compute, finish, size=len(V), what=f"deforming '{mesh_obj.name}' to its curves", target=mesh_obj)
 
 
 classes = (MESH_OT_crestline_deform,)

@@ -7,8 +7,9 @@ from bpy.props import EnumProperty, FloatProperty, IntProperty
 
 import time
 
-from ..core import CrestlineError, extract_feature_lines
+from ..core import extract_feature_lines
 from . import feature_io, mesh_io
+from .background import BackgroundWork, Work
 from .common import SceneDefaults, poll_mesh, with_props
 
 MODE_ITEMS = [
@@ -18,10 +19,6 @@ MODE_ITEMS = [
     ("both", "Ridges and Valleys", "Elliptic ridges and valleys, salient or not"),
     ("all", "All Extremality Lines", "Every extremality zero crossing, hyperbolic lines included"),
 ]
-
-#: mesh size from which the progress cursor is shown
-PROGRESS_MIN_VERTICES = 50_000
-
 
 EXTRACT_PROPS = dict(
     mode=EnumProperty(name="Lines", items=MODE_ITEMS, default="salient",
@@ -56,7 +53,7 @@ OPTION_NAMES = tuple(EXTRACT_PROPS)
 
 
 @extract_props
-class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
+class MESH_OT_crestline_extract(BackgroundWork, SceneDefaults, bpy.types.Operator):
     """Find the ridges and valleys of the active mesh and store them in a bound Curves object"""
 
     bl_idname = "mesh.crestline_extract"
@@ -68,46 +65,32 @@ class MESH_OT_crestline_extract(SceneDefaults, bpy.types.Operator):
     def poll(cls, context):
         return poll_mesh(cls, context)
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        try:
-            obj = mesh_io.require_mesh(context.active_object)
-        except mesh_io.MeshInputError as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
+        obj = mesh_io.require_mesh(context.active_object)
         me = obj.data
-        big = len(me.vertices) >= PROGRESS_MIN_VERTICES
-        wm = context.window_manager
-        if big:
-            wm.progress_begin(0, 3)
-        try:
-            V, F, topo = mesh_io.read_mesh(me)
-            if big:
-                wm.progress_update(1)
-            opts = {k: getattr(self, k) for k in OPTION_NAMES}
-            opts["creases"] = CREASE_CHOICE[opts["creases"]]
-            res = extract_feature_lines(V, F, sharp_edges=mesh_io.read_sharp_edges(me), **opts)
-            if big:
-                wm.progress_update(2)
+        V, F, topo = mesh_io.read_mesh(me)
+        sharp = mesh_io.read_sharp_edges(me)
+        opts = {k: getattr(self, k) for k in OPTION_NAMES}
+        opts["creases"] = CREASE_CHOICE[opts["creases"]]
+
+        def compute():
+            return extract_feature_lines(V, F, sharp_edges=sharp, **opts)
+
+        def finish(res) -> list:
             ob = feature_io.write_feature_object(context, obj, res.lines, topo)
-        except CrestlineError as ex:
-            self.report({"ERROR"}, f"Crestline: {ex}")
-            return {"CANCELLED"}
-        finally:
-            if big:
-                wm.progress_end()
-        for w in res.warnings:
-            self.report({"WARNING"}, w)
-        mods = mesh_io.topology_modifiers(obj)
-        if mods:
-            self.report({"WARNING"}, "Lines are computed on the base mesh, before the modifiers "
-                        f"{', '.join(mods)}")
-        n = {k: res.count(k) for k in ("ridge", "valley")}
-        n["hyperbolic line"] = len(res.lines) - n["ridge"] - n["valley"]
-        counts = ", ".join(f"{c} {k}{'s' if c != 1 else ''}" for k, c in n.items() if c)
-        self.report({"INFO"}, f"{ob.name}: {counts or 'no lines'}, {_crease_note(res)}, "
-                    f"in {time.perf_counter() - t0:.2f} s")
-        return {"FINISHED"}
+            out = [("WARNING", w) for w in res.warnings]
+            mods = mesh_io.topology_modifiers(obj)
+            if mods:
+                out.append(("WARNING", f"Lines are computed on the base mesh, before the modifiers {', '.join(mods)}"))
+            n = {k: res.count(k) for k in ("ridge", "valley")}
+            n["hyperbolic line"] = len(res.lines) - n["ridge"] - n["valley"]
+            counts = ", ".join(f"{c} {k}{'s' if c != 1 else ''}" for k, c in n.items() if c)
+            out.append(("INFO", f"{ob.name}: {counts or 'no lines'}, {_crease_note(res)}, "
+                                f"in {time.perf_counter() - t0:.2f} s"))
+            return out
+
+        return Work(compute, finish, size=len(V), what=f"extracting the feature lines of '{obj.name}'", target=obj)
 
 
 def _crease_note(res) -> str:

@@ -15,22 +15,28 @@ from ..core.editing.restore import restore_curvature
 from ..core.lines.segmentation import segment_by_lines
 from ..core.mesh import interior_vertices
 from . import feature_io, mesh_io, shape_keys
+from .background import BackgroundWork, Work
 from .common import poll_lines
-from .curvature_run import Progress, report_solve
+from .curvature_run import solve_messages
+
+
+def read_edit_key(mesh_obj) -> np.ndarray:
+    X = shape_keys.read_shape_key(mesh_obj, shape_keys.EDIT_KEY)
+    if X is None:
+        raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
+    return X
 
 
 def restore_key(mesh_obj, fo, V: np.ndarray, F: np.ndarray, **options):
     """core.restore_curvature on the "Crestline" key against the base mesh (V, F), the feature
     lines held; the result is written back to the key."""
-    X = shape_keys.read_shape_key(mesh_obj, shape_keys.EDIT_KEY)
-    if X is None:
-        raise CrestlineError('there is no "Crestline" shape key yet: deform the mesh first')
+    X = read_edit_key(mesh_obj)
     pts = feature_io.read_feature_points(fo.data)
     res = restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], **options)
     shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
     return res
 
-class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
+class MESH_OT_crestline_restore_curvature(BackgroundWork, bpy.types.Operator):
     """Restore the original curvature of the deformed mesh ("Crestline" key), lines held in place"""
 
     bl_idname = "mesh.crestline_restore_curvature"
@@ -61,21 +67,24 @@ class MESH_OT_crestline_restore_curvature(bpy.types.Operator):
         _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, F))
         return interior_vertices(F, np.isin(poly_region, poly_region[sel])[tri_src], len(V))
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        prog = Progress(context, self.iterations)
-        try:
-            mesh_obj, fo = feature_io.resolve_objects(context)
-            V, F, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
-            res = restore_key(mesh_obj, fo, V, F, active=self._active(mesh_obj, fo, V, F, polys, tri_src),
-                              k_conf=self.conformal, max_iterations=self.iterations, progress=prog)
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        finally:
-            prog.end()
-        report_solve(self, mesh_obj, res, t0, "Restore Curvature")
-        return {"FINISHED"}
+        mesh_obj, fo = feature_io.resolve_objects(context)
+        V, F, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
+        X = read_edit_key(mesh_obj)
+        pts = feature_io.read_feature_points(fo.data)
+        opts = dict(active=self._active(mesh_obj, fo, V, F, polys, tri_src), k_conf=self.conformal,
+                    max_iterations=self.iterations)
+
+        def compute():
+            return restore_curvature(X, F, V, line_edges=pts["edges"], line_t=pts["t"], **opts)
+
+        def finish(res):
+            shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
+            return solve_messages(mesh_obj, res, t0, "Restore Curvature")
+
+        return Work(compute, finish, size=len(V), what=f"restoring the curvature of '{mesh_obj.name}'",
+                    target=mesh_obj)
 
 
 classes = (MESH_OT_crestline_restore_curvature,)

@@ -15,6 +15,7 @@ from ..core import CrestlineError
 from ..core.deform.constraints import constraints_from_curves
 from ..core.smoothing import PAPER_PRESET, smooth_keeping_lines
 from . import feature_io, mesh_io, shape_keys
+from .background import BackgroundWork, Work
 from .common import SceneDefaults, poll_curves, with_props
 
 WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
@@ -57,7 +58,7 @@ OPTION_NAMES = tuple(SMOOTH_PROPS)
 
 
 @smooth_props
-class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
+class MESH_OT_crestline_smooth(BackgroundWork, SceneDefaults, bpy.types.Operator):
     """Smooth the mesh while keeping its feature lines (result in shape key "Crestline Smooth")"""
 
     bl_idname = "mesh.crestline_smooth"
@@ -65,43 +66,43 @@ class MESH_OT_crestline_smooth(SceneDefaults, bpy.types.Operator):
     bl_options = {"REGISTER", "UNDO"}
     option_names = OPTION_NAMES
 
-    def execute(self, context):
+    def plan(self, context) -> Work:
         t0 = time.perf_counter()
-        try:
-            mesh_obj, fo = feature_io.resolve_objects(context)
-            V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
-            pts = feature_io.read_feature_points(fo.data)
-            cur = pts["curve_of_point"]
-            use = np.ones(len(fo.data.curves), dtype=bool)
-            if self.smooth_lines == "selected":
-                use = feature_io.selected_curves(fo.data)
-                if not use.any():
-                    raise CrestlineError("no curve of the feature object is selected (Lines: Selected)")
-            keep = use[cur]
+        mesh_obj, fo = feature_io.resolve_objects(context)
+        V, F, _ = mesh_io.read_bound_mesh(mesh_obj, fo)
+        pts = feature_io.read_feature_points(fo.data)
+        cur = pts["curve_of_point"]
+        use = np.ones(len(fo.data.curves), dtype=bool)
+        if self.smooth_lines == "selected":
+            use = feature_io.selected_curves(fo.data)
+            if not use.any():
+                raise CrestlineError("no curve of the feature object is selected (Lines: Selected)")
+        keep = use[cur]
+        opts = dict(omega=self.smooth_omega, lam=self.smooth_lambda, epsilon=self.smooth_epsilon,
+                    iterations=self.smooth_iterations, filter_iterations=self.smooth_filter_iterations,
+                    sigma_r=2.0 * math.sin(math.radians(self.smooth_feature_angle) / 2.0))
+        if self.paper_preset:
+            if self.smooth_method != "ridge":
+                raise CrestlineError("the Paper Preset is Hu et al.'s setting of Keep Feature Lines: choose that "
+                                     "method, or turn the preset off")
+            opts.update(PAPER_PRESET)
+        # per-line weights (NaN where unset)
+        opts.update(method=self.smooth_method, line_omega=feature_io.curve_float(fo.data, WEIGHT_ATTR),
+                    line_lambda=feature_io.curve_float(fo.data, LAMBDA_ATTR),
+                    barrier_lines=feature_io.curve_flags(fo.data, "crest_crease"))
+
+        def compute():
             h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
             cc = constraints_from_curves(V, F, pts["position"][keep], pts["position"][keep], pts["edges"][keep],
                                          pts["t"][keep], cur[keep], h=h)
-            opts = dict(omega=self.smooth_omega, lam=self.smooth_lambda, epsilon=self.smooth_epsilon,
-                        iterations=self.smooth_iterations, filter_iterations=self.smooth_filter_iterations,
-                        sigma_r=2.0 * math.sin(math.radians(self.smooth_feature_angle) / 2.0))
-            if self.paper_preset:
-                if self.smooth_method != "ridge":
-                    raise CrestlineError("the Paper Preset is Hu et al.'s setting of Keep Feature Lines: choose that "
-                                         "method, or turn the preset off")
-                opts.update(PAPER_PRESET)
-            # per-line weights (NaN where unset)
-            line_w, line_l = feature_io.curve_float(fo.data, WEIGHT_ATTR), feature_io.curve_float(fo.data, LAMBDA_ATTR)
-            res = smooth_keeping_lines(
-                V, F, idx=cc.idx, w=cc.w, point_line=cur[keep], method=self.smooth_method,
-                line_omega=line_w, line_lambda=line_l, barrier_lines=feature_io.curve_flags(fo.data, "crest_crease"),
-                **opts)
+            return smooth_keeping_lines(V, F, idx=cc.idx, w=cc.w, point_line=cur[keep], **opts)
+
+        def finish(res):
             shape_keys.write_shape_key(mesh_obj, shape_keys.SMOOTH_KEY, res.X)
-        except (mesh_io.MeshInputError, CrestlineError) as ex:
-            self.report({"ERROR"}, str(ex))
-            return {"CANCELLED"}
-        self.report({"INFO"}, f"{mesh_obj.name}: smoothed with {int(keep.sum())} line points, "
-                    f"{res.iterations} solves in {time.perf_counter() - t0:.2f} s ({res.backend})")
-        return {"FINISHED"}
+            return [("INFO", f"{mesh_obj.name}: smoothed with {int(keep.sum())} line points, "
+                             f"{res.iterations} solves in {time.perf_counter() - t0:.2f} s ({res.backend})")]
+
+        return Work(compute, finish, size=len(V), what=f"smoothing '{mesh_obj.name}'", target=mesh_obj)
 
 
 class CURVES_OT_crestline_set_smooth_weights(bpy.types.Operator):
