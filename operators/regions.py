@@ -103,10 +103,13 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
             me.vertices.foreach_set("select", vsel)
             me.update()
         # edges.foreach_set("select") crashes bpy 5.0.1: set the faces in Edit Mode, in face
-        # select mode (regions are sets of faces), and let Blender flush edges and vertices
+        # select mode (regions are sets of faces), let Blender flush edges and vertices, then
+        # give the user's select mode back (in vertex mode the region is its vertex set)
         if not was_edit:
             bpy.ops.object.mode_set(mode="EDIT")
-        context.tool_settings.mesh_select_mode = (False, False, True)
+        ts = context.tool_settings
+        mode = tuple(ts.mesh_select_mode)
+        ts.mesh_select_mode = (False, False, True)
         import bmesh
 
         bm = bmesh.from_edit_mesh(me)
@@ -115,10 +118,51 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
             f.select_set(bool(new[f.index]))
         bm.select_flush_mode()
         bmesh.update_edit_mesh(me)
+        if mode != (False, False, True):  # the select-mode operator converts the selection as the UI does
+            kinds = [k for k, on in zip(("VERT", "EDGE", "FACE"), mode, strict=True) if on]
+            bpy.ops.mesh.select_mode(use_extend=False, type=kinds[0])
+            for k in kinds[1:]:
+                bpy.ops.mesh.select_mode(use_extend=True, type=k)
         if not was_edit:
             bpy.ops.object.mode_set(mode="OBJECT")
         self.report({"INFO"}, f"{int(new.sum())} faces in regions {', '.join(map(str, wanted.tolist()))}")
         return {"FINISHED"}
 
 
-classes = (MESH_OT_crestline_segment, MESH_OT_crestline_select_region)
+class MESH_OT_crestline_pick_region(bpy.types.Operator):
+    """Pick this region for the region edits run from Object Mode (click again to unpick)"""
+
+    bl_idname = "mesh.crestline_pick_region"
+    bl_label = "Pick Feature Region"
+    bl_options = {"REGISTER", "UNDO", "INTERNAL"}
+
+    region: IntProperty(name="Region", default=-1, min=-1, description="Region index; -1: none")
+
+    @classmethod
+    def poll(cls, context):
+        return poll_mesh(cls, context)
+
+    def execute(self, context):
+        ob = context.active_object
+        ob.crestline_region = -1 if ob.crestline_region == self.region else self.region
+        picked = ob.crestline_region
+        self.report({"INFO"}, f"Region {picked} picked for the region edits" if picked >= 0 else "No region picked")
+        return {"FINISHED"}
+
+
+def region_target(obj) -> tuple[int, str]:
+    """(``region`` for the region edits, what they will act on) for the sidebar's buttons: in
+    Edit Mode the selected faces' regions, in Object Mode the region picked in the list."""
+    if obj is not None and obj.type == "CURVES" and obj.parent is not None and obj.parent.type == "MESH":
+        obj = obj.parent  # the feature object is active: its mesh's regions
+    if obj is None or obj.type != "MESH":
+        return -1, "Regions: select a mesh"
+    if obj.mode == "EDIT":
+        return -1, "Regions under the selected faces"
+    picked = getattr(obj, "crestline_region", -1)
+    if picked >= 0:
+        return picked, f"Region {picked} (picked in the list)"
+    return -1, "Regions: pick one in the list, or select faces in Edit Mode"
+
+
+classes = (MESH_OT_crestline_segment, MESH_OT_crestline_select_region, MESH_OT_crestline_pick_region)

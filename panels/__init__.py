@@ -2,7 +2,7 @@
 
 import bpy
 
-from ..operators import deform, feature_io, live, region_io, smooth
+from ..operators import deform, feature_io, live, region_io, regions, smooth
 from ..operators.extract import OPTION_NAMES, extract_props
 
 
@@ -45,9 +45,11 @@ def draw_regions(layout, obj, limit: int = 8) -> None:
     fo = feature_io.find_feature_object(obj)
     if fo is not None and not region_io.regions_current(obj, fo):
         box.label(text="The lines changed: segment again", icon="ERROR")
+    picked = getattr(obj, "crestline_region", -1)
     for r in np.argsort(-sizes)[:limit]:
         row = box.row(align=True)
-        row.label(text=f"Region {r}: {sizes[r]} faces")
+        op = row.operator("mesh.crestline_pick_region", text=f"Region {r}: {sizes[r]} faces", depress=bool(r == picked))
+        op.region = int(r)
         op = row.operator("mesh.crestline_select_region", text="", icon="RESTRICT_SELECT_OFF")
         op.region = int(r)
 
@@ -127,11 +129,11 @@ class VIEW3D_PT_crestline_curvature(bpy.types.Panel):
         row.operator("mesh.crestline_erase", text="Erase")
         col.operator("mesh.crestline_add_feature", icon="ADD")
         col = layout.column(align=True)
-        col.label(text="Regions under the selected faces")
+        region, what = regions.region_target(context.active_object)
+        col.label(text=what)
         row = col.row(align=True)
-        row.operator("mesh.crestline_region_flatten", text="Flatten")
-        row.operator("mesh.crestline_region_scale", text="Scale")
-        row.operator("mesh.crestline_region_invert", text="Invert")
+        for idname, text in (("flatten", "Flatten"), ("scale", "Scale"), ("invert", "Invert")):
+            row.operator(f"mesh.crestline_region_{idname}", text=text).region = region
         layout.operator("mesh.crestline_restore_curvature", icon="LOOP_BACK")
         col = layout.column(align=True)
         col.label(text="Line adjustments (then deform)")
@@ -174,9 +176,13 @@ def register() -> None:
     for c in classes:
         bpy.utils.register_class(c)
     bpy.types.Scene.crestline = bpy.props.PointerProperty(type=CrestlineSettings)
+    bpy.types.Object.crestline_region = bpy.props.IntProperty(
+        name="Picked Region", default=-1, min=-1, description="The region the sidebar's region edits act on in "
+        "Object Mode (-1: none; in Edit Mode they act on the selected faces' regions)")
 
 
 def unregister() -> None:
+    del bpy.types.Object.crestline_region
     del bpy.types.Scene.crestline
     for c in reversed(classes):
         bpy.utils.unregister_class(c)

@@ -39,6 +39,7 @@ def test_segment_and_select_region(bumps):
 
     f0 = int(np.nonzero(inside_right)[0][0])
     bpy.ops.object.mode_set(mode="EDIT")
+    bpy.context.tool_settings.mesh_select_mode = (False, False, True)  # regions are sets of faces
     bpy.ops.mesh.select_all(action="DESELECT")
     bm = bmesh.from_edit_mesh(ob.data)
     bm.faces.ensure_lookup_table()
@@ -139,3 +140,58 @@ def test_circularize_then_restore_curvature(bumps):
     kb.data.foreach_get("co", X2)
     d1, d2 = dev(X1.reshape(-1, 3).astype(float)), dev(X2.reshape(-1, 3).astype(float))
     assert d2 < 0.5 * d1, (d1, d2)
+
+
+@pytest.mark.parametrize("mode", [(True, False, False), (False, True, False), (False, False, True)])
+def test_select_region_keeps_the_select_mode(bumps, mode):
+    ob, fo, V, F = bumps
+    assert bpy.ops.mesh.crestline_segment() == {"FINISHED"}
+    r = regions(ob)
+    bpy.ops.object.mode_set(mode="EDIT")
+    ts = bpy.context.tool_settings
+    ts.mesh_select_mode = mode
+    bpy.ops.mesh.select_all(action="DESELECT")
+    assert bpy.ops.mesh.crestline_select_region(region=int(r[0])) == {"FINISHED"}
+    assert tuple(ts.mesh_select_mode) == mode
+    bpy.ops.object.mode_set(mode="OBJECT")
+    got = np.empty(len(F), bool)
+    ob.data.polygons.foreach_get("select", got)
+    want = r == r[0]
+    assert got[want].all()  # the whole region, and outside it at most faces whose corners all lie on it
+    vsel = np.zeros(len(V), bool)
+    vsel[F[want].ravel()] = True
+    assert not (got & ~want & ~vsel[F].all(axis=1)).any()
+    assert (got & ~want).sum() <= 0.05 * want.sum()
+
+
+def test_picked_region_drives_the_region_edits(bumps, addon):
+    import importlib
+
+    regions_mod = importlib.import_module(addon + ".operators.regions")
+    ob, fo, V, F = bumps
+    assert bpy.ops.mesh.crestline_segment() == {"FINISHED"}
+    assert regions_mod.region_target(ob)[0] == -1  # nothing picked: the edits ask for a choice
+    with pytest.raises(RuntimeError, match="choose the region"):
+        bpy.ops.mesh.crestline_region_invert()
+    r = regions(ob)
+    cen = V[F].mean(1)
+    right = int(r[np.linalg.norm(cen[:, :2] - [0.7, 0], axis=1) < 0.2][0])
+    assert bpy.ops.mesh.crestline_pick_region(region=right) == {"FINISHED"}
+    assert ob.crestline_region == right
+    region, what = regions_mod.region_target(ob)
+    assert region == right and f"Region {right}" in what
+    assert regions_mod.region_target(fo)[0] == right  # the feature object active: its mesh's pick
+    # the sidebar's Invert button carries region=picked (panels/__init__.py)
+    assert bpy.ops.mesh.crestline_region_invert(region=region, iterations=30) == {"FINISHED"}
+    kb = ob.data.shape_keys.key_blocks["Crestline"]
+    X = np.empty(len(V) * 3, np.float32)
+    kb.data.foreach_get("co", X)
+    moved = np.linalg.norm(X.reshape(-1, 3) - V, axis=1) > 1e-6
+    inside = np.zeros(len(V), bool)
+    inside[F[r == right].ravel()] = True
+    assert moved.any() and not (moved & ~inside).any()  # only the picked region changed
+    bpy.ops.object.mode_set(mode="EDIT")
+    assert regions_mod.region_target(ob) == (-1, "Regions under the selected faces")
+    bpy.ops.object.mode_set(mode="OBJECT")
+    assert bpy.ops.mesh.crestline_pick_region(region=right) == {"FINISHED"}  # again: unpicked
+    assert ob.crestline_region == -1

@@ -100,10 +100,11 @@ def test_register_unregister_register_leaves_one_handler_and_nothing_behind(addo
     addon_utils.disable(addon, default_set=False)
     try:
         assert ours(bpy.app.handlers.depsgraph_update_post) == [] and ours(bpy.app.handlers.load_post) == []
-        assert not hasattr(bpy.types.Scene, "crestline")
+        assert not hasattr(bpy.types.Scene, "crestline") and not hasattr(bpy.types.Object, "crestline_region")
         assert not hasattr(bpy.types, "VIEW3D_MT_crestline") and not hasattr(bpy.types, "MESH_OT_crestline_extract")
     finally:
         addon_utils.enable(addon, default_set=False)
     assert len(ours(bpy.app.handlers.depsgraph_update_post)) == 1
     assert len(ours(bpy.app.handlers.load_post)) == 1
     assert hasattr(bpy.types.Scene, "crestline") and bpy.ops.mesh.crestline_extract.poll() in (True, False)
+    assert hasattr(bpy.types.Object, "crestline_region")
