@@ -32,6 +32,15 @@ SUMMARY_FIELDS = ("input", "status", "message", "vertices", "faces", "lines", "r
                   "seconds", "output")
 
 
+#: the environment of the local cluster's worker processes. Dask's nanny sets
+#: MALLOC_TRIM_THRESHOLD_=65536, which also stops glibc from raising its mmap threshold, so every
+#: array above 128 KiB is a fresh mmap and page-faults in: extraction ran 0.72 s per mesh instead
+#: of 0.45 s (6-12k vertices, bench/bench_batch.py). A 128 MiB trim threshold (memory still goes
+#: back to the OS) with a 32 MiB mmap threshold measured 0.36 s. Variables set in the shell win.
+WORKER_ENV = {"MALLOC_TRIM_THRESHOLD_": str(128 << 20), "MALLOC_MMAP_THRESHOLD_": str(32 << 20),
+              "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+
+
 @dataclass
 class Job:
     """One input mesh and where its lines go."""
@@ -176,17 +185,19 @@ def _on_dask(jobs: list[Job], options: dict, scheduler: str | None, workers: int
     """Tasks on an existing cluster (``scheduler`` address) or on a local one, one process a core."""
     import logging
 
+    import dask
     from dask.distributed import Client, LocalCluster, as_completed
 
     cluster = None
     if scheduler:
         client = Client(scheduler, timeout="30s")
     else:
-        # one single-threaded process per core: the BLAS in each must not fight the others
-        for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
-            os.environ.setdefault(var, "1")
-        cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
+        # one single-threaded process per core (the BLAS in each must not fight the others), with
+        # the worker allocator of WORKER_MALLOC instead of Dask's default (see there)
+        env = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_ENV}
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
+            cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                                   dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
     try:
         ver = version()
