@@ -295,8 +295,11 @@ def extract_feature_lines(
         lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
         lines += [ln for ln in clines if ln.kind in wanted]
     t3 = time.perf_counter()
+    warnings = list(mesh.warnings)
+    if mesh.n_unreferenced:
+        warnings.append(f"{mesh.n_unreferenced} vertices belong to no face: ignored")
     return FeatureLines(
-        lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=list(mesh.warnings),
+        lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=warnings,
         timings={"prepare": t1 - t0, "neighbours": t1b - t1, "fit": t2 - t1b, "trace": t3 - t2},
         n_rejected=rejected, settings={**settings, "smoothing": passes},
     )

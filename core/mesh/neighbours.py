@@ -42,8 +42,8 @@ def ring_neighbourhoods(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` Euclidean-nearest vertices among each vertex's topological rings.
 
-    Rings grow (``R <- R @ (I + A)``) until ``coverage`` of the vertices have at least ``k``
-    candidates, or ``max_rings`` is reached. Restricting candidates to rings keeps the
+    Rings grow (``R <- R @ (I + A)``) until ``coverage`` of the vertices on an edge have at
+    least ``k`` candidates, or ``max_rings`` is reached. Restricting candidates to rings keeps the
     neighbourhood on the same sheet of a thin part, which a plain k-d tree would not.
 
     Returns
@@ -55,9 +55,11 @@ def ring_neighbourhoods(
     step = (A + sp.identity(n, dtype=bool, format="csr")).tocsr()
     step.data[:] = True
     R = step
+    # vertices in no edge (unreferenced) never gather k candidates: the coverage counts the others
+    linked = np.diff(A.indptr) > 0
     for _ in range(max_rings - 1):
-        counts = np.diff(R.indptr)
-        if np.mean(counts >= k) >= coverage:
+        counts = np.diff(R.indptr)[linked]
+        if not len(counts) or np.mean(counts >= k) >= coverage:
             break
         R = (R @ step).tocsr()
         R.data[:] = True

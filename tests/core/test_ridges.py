@@ -174,3 +174,22 @@ def test_float32_positions_at_400k_keep_the_salient_ridge_whole():
     d, _ = cKDTree(truth).query(res.lines[0].points)
     assert d.mean() <= 0.1 * res.h, d.mean() / res.h  # float64: 0.014 h; the issue's 0.05 h is not reached
     assert extract_feature_lines(V, F).settings["smoothing"] == 0  # float64 data is left alone
+
+
+def test_unreferenced_vertices_are_ignored_and_said():
+    """Vertices in no face (scans carry them) change nothing and cost nothing: the ring search's
+    coverage counts only vertices on an edge (it used to grow all 8 rings everywhere, 2x slower)."""
+    from core.mesh import prepare_mesh
+    from core.mesh.neighbours import ring_neighbourhoods
+
+    V, F = shapes.ellipsoid(4000, *ABC)
+    W = np.vstack([V, np.random.default_rng(1).normal(size=(200, 3)) * 3])  # 5 % loose vertices
+    a, b = extract_feature_lines(V, F), extract_feature_lines(W, F)
+    assert [(x.kind, x.closed) for x in a.lines] == [(x.kind, x.closed) for x in b.lines]
+    assert all(np.array_equal(x.edges, y.edges) and np.allclose(x.points, y.points) for x, y in zip(a.lines, b.lines))
+    assert "200 vertices belong to no face: ignored" in b.warnings and not a.warnings
+    # the candidate rings stop growing as they do without the loose vertices
+    m, mw = prepare_mesh(V, F), prepare_mesh(W, F)
+    ia, _ = ring_neighbourhoods(m.V, m.adjacency(), 40, coverage=1.0, max_rings=8)
+    ib, _ = ring_neighbourhoods(mw.V, mw.adjacency(), 40, coverage=1.0, max_rings=8)
+    assert np.array_equal(np.sort(ia, 1), np.sort(ib[: len(V)], 1))
