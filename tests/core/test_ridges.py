@@ -186,7 +186,8 @@ def test_unreferenced_vertices_are_ignored_and_said():
     W = np.vstack([V, np.random.default_rng(1).normal(size=(200, 3)) * 3])  # 5 % loose vertices
     a, b = extract_feature_lines(V, F), extract_feature_lines(W, F)
     assert [(x.kind, x.closed) for x in a.lines] == [(x.kind, x.closed) for x in b.lines]
-    assert all(np.array_equal(x.edges, y.edges) and np.allclose(x.points, y.points) for x, y in zip(a.lines, b.lines, strict=False))
+    for x, y in zip(a.lines, b.lines, strict=True):
+        assert np.array_equal(x.edges, y.edges) and np.allclose(x.points, y.points)
     assert "200 vertices belong to no face: ignored" in b.warnings and not a.warnings
     # the candidate rings stop growing as they do without the loose vertices
     m, mw = prepare_mesh(V, F), prepare_mesh(W, F)
