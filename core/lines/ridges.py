@@ -30,7 +30,7 @@ from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
 from ..progress import checkpoint, stage
-from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
+from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_edges, crease_lines, dihedral_angles
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
 
@@ -266,9 +266,28 @@ def extract_feature_lines(
     if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
         raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
                           f"and {MAX_NEIGHBOURS} vertices")
+    if creases not in (True, False, "auto"):
+        raise OptionError(f"creases must be True, False or 'auto', not {creases!r}")
+    if not 0.0 < crease_angle < 180.0:
+        raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
     t1 = time.perf_counter()
     checkpoint(0.1)
-    nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours)
+    # creases first: the jet fits must not reach across them (a fit spanning a crease sees a
+    # rounded corner and makes smooth lines beside it, and curvature on flat faces)
+    settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
+    dihedral = dihedral_angles(mesh) if creases else None  # one pass over the edges for both uses
+    if creases == "auto":
+        angle, noise = auto_crease_angle(mesh, crease_angle, dihedral)
+        settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
+    walls, clines, on = None, [], None
+    if settings["creases"]:
+        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length,
+                                  dihedral=dihedral)
+        crease = crease_edges(mesh, settings["crease_angle"], sharp_edges, dihedral)[0]
+        walls = np.zeros(mesh.n_vertices, bool)
+        walls[mesh.E[crease].ravel()] = True
+    t1c = time.perf_counter()
+    nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours, walls=walls)
     t1b = time.perf_counter()
     with stage(0.4, 0.95):  # at 100k: prepare 0.1 of the time, neighbourhoods 0.3, fits 0.55
         fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
@@ -279,18 +298,7 @@ def extract_feature_lines(
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
                                   min_sharpness=min_sharpness, min_length=min_length,
                                   min_mean_sharpness=min_mean_sharpness)
-    if creases not in (True, False, "auto"):
-        raise OptionError(f"creases must be True, False or 'auto', not {creases!r}")
-    if not 0.0 < crease_angle < 180.0:
-        raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
-    settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
-    dihedral = dihedral_angles(mesh) if creases else None  # one pass over the edges for both uses
-    if creases == "auto":
-        angle, noise = auto_crease_angle(mesh, crease_angle, dihedral)
-        settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
     if settings["creases"]:
-        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length,
-                                  dihedral=dihedral)
         wanted = {"ridges": ("ridge",), "valleys": ("valley",)}.get(mode, ("ridge", "valley"))
         lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
         lines += [ln for ln in clines if ln.kind in wanted]
@@ -300,7 +308,8 @@ def extract_feature_lines(
         warnings.append(f"{mesh.n_unreferenced} vertices belong to no face: ignored")
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=warnings,
-        timings={"prepare": t1 - t0, "neighbours": t1b - t1, "fit": t2 - t1b, "trace": t3 - t2},
+        timings={"prepare": t1 - t0, "creases": t1c - t1, "neighbours": t1b - t1c, "fit": t2 - t1b,
+                 "trace": t3 - t2},
         n_rejected=rejected, settings={**settings, "smoothing": passes},
     )
 

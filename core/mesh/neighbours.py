@@ -38,13 +38,16 @@ def _nearest_in_rows(V: np.ndarray, R: sp.csr_matrix, s0: int, s1: int, k: int):
 
 def ring_neighbourhoods(
     V: np.ndarray, A: sp.csr_matrix, k: int, *, max_rings: int = 8, coverage: float = 0.98,
-    chunk: int = 8192,
+    chunk: int = 8192, walls: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The ``k`` Euclidean-nearest vertices among each vertex's topological rings.
 
     Rings grow (``R <- R @ (I + A)``) until ``coverage`` of the vertices on an edge have at
     least ``k`` candidates, or ``max_rings`` is reached. Restricting candidates to rings keeps the
     neighbourhood on the same sheet of a thin part, which a plain k-d tree would not.
+    ``walls`` (n,) bool marks vertices the rings reach but do not grow through (the vertices of
+    sharp creases): a neighbourhood then stays on its own smooth patch of a CAD part, while a
+    wall vertex's own rings grow as usual.
 
     Returns
     -------
@@ -55,6 +58,10 @@ def ring_neighbourhoods(
     step = (A + sp.identity(n, dtype=bool, format="csr")).tocsr()
     step.data[:] = True
     R = step
+    if walls is not None and walls.any():  # wall rows only keep themselves: growth stops there
+        keep = sp.diags((~walls).astype(np.int8), format="csr")
+        step = (keep @ step + sp.diags(walls.astype(np.int8), format="csr")).tocsr()
+        step.data[:] = True
     # vertices in no edge (unreferenced) never gather k candidates: the coverage counts the others
     linked = np.diff(A.indptr) > 0
     for _ in range(max_rings - 1):

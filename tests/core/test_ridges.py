@@ -194,3 +194,27 @@ def test_unreferenced_vertices_are_ignored_and_said():
     ia, _ = ring_neighbourhoods(m.V, m.adjacency(), 40, coverage=1.0, max_rings=8)
     ib, _ = ring_neighbourhoods(mw.V, mw.adjacency(), 40, coverage=1.0, max_rings=8)
     assert np.array_equal(np.sort(ia, 1), np.sort(ib[: len(V)], 1))
+
+
+def test_jet_fits_stay_on_their_side_of_a_crease():
+    """A roof (two planes meeting at 90 degrees): with the crease as a wall the fits off the
+    crease see a plane (curvature 0), so the only line is the exact crease."""
+    from core.lines.curvature import curvature_field
+    from core.mesh import prepare_mesh
+    from core.mesh.neighbours import ring_neighbourhoods
+
+    n = 41
+    x, y = np.meshgrid(np.linspace(-1, 1, n), np.linspace(-1, 1, n))
+    V = np.column_stack([x.ravel(), y.ravel(), 1.0 - np.abs(x.ravel())])
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[:-1, 1:].ravel(), idx[1:, 1:].ravel(), idx[1:, :-1].ravel()
+    F = np.vstack([np.column_stack([a, b, c]), np.column_stack([a, c, d])])
+    res = extract_feature_lines(V, F)
+    assert [(ln.kind, ln.crease) for ln in res.lines] == [("ridge", True)]
+    m = prepare_mesh(V, F)
+    walls = np.isclose(m.V[:, 0], 0.0)
+    fld = curvature_field(m, neighbourhood=ring_neighbourhoods(m.V, m.adjacency(), 40, walls=walls))
+    off = ~walls & np.isfinite(fld.k1)
+    assert off.sum() > 0.9 * (~walls).sum() and np.abs(fld.k1[off]).max() < 1e-8
+    blurred = curvature_field(m)  # without walls the fits near the crease see a rounded roof
+    assert np.nanmax(np.abs(blurred.k1[~walls])) > 1.0
