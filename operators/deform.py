@@ -56,6 +56,7 @@ def prepare(mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cach
         anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
         roi_regions=opts.get("roi_regions", False), closed=feature_io.curve_cyclic(feat_obj.data),
         junction_length=opts.get("junction_length", 6.0), topology=topo, require_moved=require_moved,
+        angle_report=opts.get("angle_report", True),
     )
     return V, F, kw
 

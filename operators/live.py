@@ -91,8 +91,8 @@ def _solve(ob, s) -> None:
         mesh_obj = ob.data.surface
         if mesh_obj is None:
             raise mesh_io.MeshInputError(f"'{ob.name}' is not bound to a mesh any more")
-        res = run(bpy.context, mesh_obj, ob, {k: getattr(s, k) for k in OPTION_NAMES}, require_moved=False,
-                  anchor_cache=_live_anchors)
+        opts = {**{k: getattr(s, k) for k in OPTION_NAMES}, "angle_report": False}  # the status shows fold-overs
+        res = run(bpy.context, mesh_obj, ob, opts, require_moved=False, anchor_cache=_live_anchors)
     except (CrestlineError, mesh_io.MeshInputError) as ex:
         LIVE_STATS["errors"] += 1
         LIVE_STATS["last_error"] = str(ex)

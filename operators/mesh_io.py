@@ -110,6 +110,23 @@ def read_sharp_edges(me: bpy.types.Mesh) -> np.ndarray | None:
     return E.reshape(-1, 2)[sharp].astype(np.int64)
 
 
+_TRIANGULATED: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+
+
+def _triangulated(topo: str, lv: np.ndarray, tot: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``triangulate_polygons`` of the last topologies read (the live preview reads the same mesh
+    on every edit); the arrays are shared, read-only."""
+    got = _TRIANGULATED.get(topo)
+    if got is None:
+        F, src = triangulate_polygons(lv, tot)
+        F.flags.writeable = False
+        src.flags.writeable = False
+        if len(_TRIANGULATED) >= 4:
+            _TRIANGULATED.clear()
+        got = _TRIANGULATED[topo] = (F, src)
+    return got
+
+
 def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
     h = zlib.crc32(lv.astype(np.int32).tobytes())
     h = zlib.crc32(tot.astype(np.int32).tobytes(), h)
@@ -120,8 +137,9 @@ def read_mesh(me: bpy.types.Mesh, *, with_polygons: bool = False):
     """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read; with
     ``with_polygons`` also the polygons (list of corner arrays) and each triangle's polygon."""
     lv, tot = read_polygons(me)
-    F, tri_src = triangulate_polygons(lv, tot)
-    out = (read_vertices(me), F, _topology_hash(me, lv, tot))
+    topo = _topology_hash(me, lv, tot)
+    F, tri_src = _triangulated(topo, lv, tot)
+    out = (read_vertices(me), F, topo)
     if with_polygons:
         starts = np.concatenate([[0], np.cumsum(tot)[:-1]]).astype(np.int64)
         polys = np.split(lv, starts[1:]) if len(tot) else []

@@ -57,6 +57,7 @@ def constraints_from_curves(
     moved_tol: float = 1e-4,
     closed: np.ndarray | None = None,
     junction_length: float = JUNCTION_LENGTH,
+    mesh_keys: np.ndarray | None = None,
 ) -> CurveConstraints:
     """Constraint rows for the deformation.
 
@@ -84,7 +85,7 @@ def constraints_from_curves(
         raise CrestlineError(f"{bad} curve points reference vertices the mesh does not have (it has {n}): the mesh "
                              "was edited after extraction; run Extract Feature Lines again")
     warnings: list[str] = []
-    bound = valid_bindings(V, F, edges, t, rest, h=h)
+    bound = valid_bindings(V, F, edges, t, rest, h=h, mesh_keys=mesh_keys)
     moved = np.linalg.norm(position - rest, axis=1) > moved_tol * h
     idx = np.zeros((p, 3), np.int64)
     w = np.zeros((p, 3))

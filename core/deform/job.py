@@ -14,6 +14,7 @@ import numpy as np
 from ..errors import CrestlineError, NoLinesError, OptionError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache
 from ..linalg.solvers import array_key
+from ..lines.binding import edge_keys
 from ..mesh import corner_angles, face_normals_areas
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
@@ -35,6 +36,7 @@ class _RestMesh:
     h: float  # mean edge length (face edges; interior edges counted twice)
     normals: np.ndarray  # (m, 3) rest face normals, for the fold-over count
     angles: np.ndarray  # (m, 3) rest corner angles (degrees)
+    edge_keys: np.ndarray  # sorted edge keys of the usable triangles (binding checks)
 
 
 _REST_CACHE: dict[str, _RestMesh] = {}
@@ -46,7 +48,7 @@ def _rest_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> _RestMesh:
         sm = solver_mesh(V, F, "the deformation")
         d = V[sm.F] - V[np.roll(sm.F, -1, axis=1)]
         h = float(np.mean(np.sqrt(np.einsum("mij,mij->mi", d, d))))
-        rest = _RestMesh(sm, h, face_normals_areas(V, sm.F)[0], corner_angles(V, sm.F))
+        rest = _RestMesh(sm, h, face_normals_areas(V, sm.F)[0], corner_angles(V, sm.F), edge_keys(sm.F, len(V)))
         if len(_REST_CACHE) > 4:
             _REST_CACHE.clear()
         _REST_CACHE[mesh_key] = rest
@@ -118,12 +120,15 @@ def deform_to_curves(
     backend: str = "auto",
     closed: np.ndarray | None = None,
     junction_length: float = JUNCTION_LENGTH,
+    angle_report: bool = True,
 ) -> DeformResult:
     """Deform (V, F) so that the bound curve points reach ``position``.
 
     ``roi_regions`` limits the solve to the regions (segmentation by the lines themselves) that
     touch a moved point; every other vertex is pinned. Unmoved lines that meet a moved one bend to
     meet it over ``junction_length`` h (core.deform.junctions); ``closed`` (c,) marks closed curves.
+    ``angle_report`` False leaves the corner-angle figures of ``quality`` out (NaN): the live
+    preview shows fold-overs only, and the angles are a third of a Laplacian update's time.
 
     Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
     the mesh, or when a hard solve cannot meet contradicting constraints.
@@ -152,7 +157,7 @@ def deform_to_curves(
         raise NoLinesError("there are no feature curve points: extract feature lines (or draw curves) first")
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
                                  free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance,
-                                 closed=closed, junction_length=junction_length)
+                                 closed=closed, junction_length=junction_length, mesh_keys=rest_mesh.edge_keys)
     if require_moved and cc.n_moved == 0:
         raise CrestlineError("no feature curve point has moved: move, rotate or scale some curve points "
                              "in the feature object's Edit Mode first")
@@ -184,7 +189,8 @@ def deform_to_curves(
         X = deformer.solve(cc.targets)
         its = 1
     err = deformer.constraint_error(X, cc.targets)
-    quality = deformation_quality(V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles)
+    quality = deformation_quality(V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles,
+                                  angles=angle_report)
     if quality["foldovers"]:
         where = _nearest_curves(quality["folded_centres"], position, curve_of_point)
         warnings.append(f"{quality['foldovers']} triangles folded over (near curve{'s' if len(where) > 1 else ''} "
@@ -199,7 +205,8 @@ def deform_to_curves(
 
 
 def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *,
-                        rest_normals: np.ndarray | None = None, rest_angles: np.ndarray | None = None) -> dict:
+                        rest_normals: np.ndarray | None = None, rest_angles: np.ndarray | None = None,
+                        angles: bool = True) -> dict:
     """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
     angle before and after, the largest change of any corner angle (degrees), the largest vertex
     move (in h), and the centres of the folded triangles. The rest mesh's normals and angles may
@@ -207,10 +214,14 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
     N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
     N1 = face_normals_areas(X, F)[0]
     folded = np.einsum("ij,ij->i", N0, N1) < 0
-    a0 = corner_angles(V, F) if rest_angles is None else rest_angles
-    a1 = corner_angles(X, F)
-    return {"foldovers": int(folded.sum()), "min_angle_before_deg": float(a0.min()),
-            "min_angle_after_deg": float(a1.min()), "max_angle_change_deg": float(np.abs(a1 - a0).max()),
+    if angles:
+        a0 = corner_angles(V, F) if rest_angles is None else rest_angles
+        a1 = corner_angles(X, F)
+        before, after, change = float(a0.min()), float(a1.min()), float(np.abs(a1 - a0).max())
+    else:
+        before = after = change = float("nan")
+    return {"foldovers": int(folded.sum()), "min_angle_before_deg": before,
+            "min_angle_after_deg": after, "max_angle_change_deg": change,
             "max_move_h": float(np.linalg.norm(X - V, axis=1).max() / h),
             "folded_centres": X[F[folded]].mean(axis=1)}
 

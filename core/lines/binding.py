@@ -12,7 +12,7 @@ import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
 __all__ = ["stack_lines", "edge_rows", "closest_points_on_triangles", "bind_to_surface", "rows_matrix",
-           "valid_bindings", "BINDING_TOL"]
+           "valid_bindings", "edge_keys", "BINDING_TOL"]
 
 #: a binding's point may lie this far (in h) from its stored rest position and still count as bound
 BINDING_TOL = 0.05
@@ -104,15 +104,24 @@ def bind_to_surface(V: np.ndarray, F: np.ndarray, P: np.ndarray, *, candidates: 
     return face, F[face], bary[sel], d[np.arange(q), best]
 
 
+def edge_keys(F: np.ndarray, n: int) -> np.ndarray:
+    """Sorted unique keys ``a * n + b`` (a < b) of the edges of the triangles F."""
+    F = np.asarray(F, np.int64)
+    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
+    return np.unique(he.min(axis=1) * n + he.max(axis=1))
+
+
 def valid_bindings(V: np.ndarray, F: np.ndarray, edges: np.ndarray, t: np.ndarray, rest: np.ndarray | None = None,
-                   *, h: float | None = None, tol: float = BINDING_TOL) -> np.ndarray:
+                   *, h: float | None = None, tol: float = BINDING_TOL,
+                   mesh_keys: np.ndarray | None = None) -> np.ndarray:
     """(p,) bool: the points whose binding (edge (a, b), t) can be trusted.
 
     Bound means: a != b, both are vertices, (a, b) is an edge of the triangles F, t is finite and
     in [0, 1], and (when ``rest`` is given) the bound point (1 - t) V[a] + t V[b] lies within
     ``tol * h`` (plus float32 rounding of the stored rest) of ``rest``. Anything else, e.g.
     points Blender interpolated when subdividing a curve, drawn or hand-edited points, is not
-    bound and gets projected onto the surface instead.
+    bound and gets projected onto the surface instead. ``mesh_keys``: :func:`edge_keys` of F,
+    when the caller keeps them (the deformation's rest-mesh record does).
     """
     n = len(V)
     E = np.asarray(edges, np.int64).reshape(-1, 2)
@@ -122,8 +131,8 @@ def valid_bindings(V: np.ndarray, F: np.ndarray, edges: np.ndarray, t: np.ndarra
     if not ok.any():
         return ok
     F = np.asarray(F, np.int64)
-    he = np.concatenate([F[:, [0, 1]], F[:, [1, 2]], F[:, [2, 0]]])
-    mesh_keys = np.unique(he.min(axis=1) * n + he.max(axis=1))
+    if mesh_keys is None:
+        mesh_keys = edge_keys(F, n)
     keys = a[ok] * n + b[ok]
     pos = np.clip(np.searchsorted(mesh_keys, keys), 0, len(mesh_keys) - 1)
     ok[np.flatnonzero(ok)] = mesh_keys[pos] == keys
