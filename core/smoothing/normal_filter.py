@@ -100,8 +100,8 @@ def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_
     order = _morton_order(C)
     rank = np.empty(m, np.int64)
     rank[order] = np.arange(m)
-    nbr = rank[nbr[order]].astype(np.int32)
-    ws = ws[order].astype(np.float32)
+    nbr = np.ascontiguousarray(rank[nbr[order]].astype(np.int32).T)  # (k, m): one 1-D row per slot
+    ws = np.ascontiguousarray(ws[order].astype(np.float32).T)
     Nt = [np.ascontiguousarray(N[order, c], dtype=np.float32) for c in range(3)]
     chunks = _chunks(m, THREADS)
     with ThreadPoolExecutor(len(chunks)) as pool:  # NumPy releases the GIL in these kernels
@@ -123,18 +123,21 @@ def _chunks(m: int, k: int) -> list[slice]:
 
 
 def _filter_step(Nt, nbr_all, ws_all, inv, sl):
-    """One bilateral step for the faces ``sl`` (rows of the neighbour table and weights)."""
-    nbr, ws = nbr_all[sl], ws_all[sl]
-    G = [np.take(Nt[c], nbr) for c in range(3)]
-    own = [Nt[c][sl, None] for c in range(3)]
-    dot = G[0] * own[0]
-    dot += G[1] * own[1]
-    dot += G[2] * own[2]
-    dot -= 1.0
-    dot *= inv
-    np.exp(dot, out=dot)
-    dot *= ws  # the weights w_ij
-    acc = [np.einsum("mk,mk->m", dot, G[c]) + np.float32(1e-12) * own[c][:, 0] for c in range(3)]
+    """One bilateral step for the faces ``sl``; neighbours and weights are (k, m) slot-major, so
+    every operation runs over contiguous 1-D float32 arrays."""
+    own = [Nt[c][sl] for c in range(3)]
+    acc = [np.float32(1e-12) * own[c] for c in range(3)]
+    for nbr, ws in zip(nbr_all[:, sl], ws_all[:, sl], strict=True):
+        G = [np.take(Nt[c], nbr) for c in range(3)]
+        w = G[0] * own[0]
+        w += G[1] * own[1]
+        w += G[2] * own[2]
+        w -= 1.0
+        w *= inv
+        np.exp(w, out=w)
+        w *= ws  # the weight w_ij of this slot
+        for c in range(3):
+            acc[c] += w * G[c]
     norm = np.sqrt(acc[0] * acc[0] + acc[1] * acc[1] + acc[2] * acc[2])
     return [a / norm for a in acc]
 
@@ -156,27 +159,37 @@ def follow_normals(V: np.ndarray, F: np.ndarray, N: np.ndarray, *, iterations: i
     that slivers, whose normals mean little, pull little); ``fixed`` (n,) bool vertices stay.
 
     With N fixed, x_v <- x_v + (b_v - M_v x_v) / sum_f A_f where M_v = sum_f A_f n_f n_f^T is
-    constant and b_v = sum_f A_f n_f (n_f . c_f) one sparse product per iteration."""
+    constant and b_v = sum_f A_f n_f (n_f . c_f): per iteration two sparse products a coordinate
+    (coordinates as separate 1-D arrays: scipy's one-vector product is 3x faster than its (n, 3))."""
     n = len(V)
     m = len(F)
     A = face_normals_areas(np.asarray(V, float), F)[1]
     A = A / max(float(A.mean()), 1e-300)
-    FV = sp.csr_matrix((np.repeat(A, 3), (F.ravel(), np.repeat(np.arange(m), 3))), shape=(n, m))
-    wsum = np.maximum(np.asarray(FV.sum(axis=1)).ravel(), 1e-12)[:, None]
-    Mv = (FV @ np.einsum("fi,fj->fij", N, N).reshape(m, 9)).reshape(n, 3, 3)
-    X = np.array(V, float)
+    rows, cols = F.ravel(), np.repeat(np.arange(m), 3)
+    FV = sp.csr_matrix((np.repeat(A, 3), (rows, cols)), shape=(n, m))
+    centroid = sp.csr_matrix((np.full(3 * m, 1.0 / 3.0), (cols, rows)), shape=(m, n))  # X -> c_f
+    wsum = np.maximum(np.asarray(FV.sum(axis=1)).ravel(), 1e-12)
+    free = np.ones(n) if fixed is None else (~np.asarray(fixed, bool)).astype(float)
+    FVw = (sp.diags(free / wsum) @ FV).tocsr()  # the update's weights; fixed vertices' rows are zero
+    Nt = [np.ascontiguousarray(N[:, i], dtype=float) for i in range(3)]
+    # M_v / sum_f A_f (symmetric 3 x 3 per vertex), as 6 arrays
+    M = {(i, j): FVw @ (Nt[i] * Nt[j]) for i in range(3) for j in range(i, 3)}
+    X = [np.array(V[:, i], dtype=float) for i in range(3)]
     for it in range(iterations):
         checkpoint(it / iterations)
-        s = np.einsum("fc,fc->f", N, X[F].sum(axis=1)) / 3.0  # n_f . c_f
-        disp = (FV @ (s[:, None] * N) - np.einsum("vij,vj->vi", Mv, X)) / wsum
-        if fixed is not None:
-            disp[fixed] = 0.0
-        X += disp
-    return X
+        s = sum((centroid @ X[i]) * Nt[i] for i in range(3))  # n_f . c_f
+        disp = [FVw @ (s * Nt[i]) - sum(M[min(i, j), max(i, j)] * X[j] for j in range(3)) for i in range(3)]
+        for i in range(3):
+            X[i] += disp[i]
+    return np.stack(X, axis=1)
 
 
 def _volume(X: np.ndarray, F: np.ndarray) -> float:
-    return float(np.einsum("ij,ij->i", X[F[:, 0]], np.cross(X[F[:, 1]], X[F[:, 2]])).sum() / 6.0)
+    """Enclosed volume sum_f x0 . (x1 x x2) / 6 (structure of arrays)."""
+    Xt = np.ascontiguousarray(np.asarray(X, float).T)
+    a, b, c = (np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3))
+    det = a[0] * (b[1] * c[2] - b[2] * c[1]) + a[1] * (b[2] * c[0] - b[0] * c[2]) + a[2] * (b[0] * c[1] - b[1] * c[0])
+    return float(det.sum() / 6.0)
 
 
 def denoise(mesh: TriMesh, *, iterations: int = 40, sigma_r: float = SIGMA_R, vertex_iterations: int = 10,
