@@ -13,43 +13,81 @@ from helpers import curve_attr, mesh_object
 from core.mesh import corner_angles, face_normals_areas, prepare_mesh
 from samples.meshfile import read_mesh
 
-FANDISK = Path(__file__).resolve().parents[3] / "shared" / "meshes" / "libigl_fandisk.off"
+MESHES = Path(__file__).resolve().parents[3] / "shared" / "meshes"
+FANDISK = MESHES / "libigl_fandisk.off"
 
 
-@pytest.fixture
-def fandisk_edit():
-    if not FANDISK.exists():
+def _on_sharp_edges(m, e, t, sl, angle=40.0):
+    """Every consecutive pair of the curve's points (at vertices) is a mesh edge sharper than ``angle``."""
+    from core.lines.creases import dihedral_angles
+
+    dih, _ = dihedral_angles(m)
+    n = len(m.V)
+    sharp = set((m.E[dih > angle] @ [n, 1]).tolist())
+    vid = np.where(t[sl] < 0.5, e[sl, 0], e[sl, 1]).astype(np.int64)
+    pairs = np.sort(np.stack([vid[:-1], vid[1:]], 1), axis=1)
+    return len(pairs) > 0 and all(int(k) in sharp for k in pairs @ [n, 1])
+
+
+def _edit(path, move, min_touching=2):
+    """Extract with the defaults, take the longest line on edges sharper than 40 degrees and
+    ``move`` its points (P, line slice, mean normal, h) -> new P, as the user would in Edit Mode."""
+    if not path.exists():
         pytest.skip("../shared/meshes is not present")
-    V, faces = read_mesh(FANDISK)
+    V, faces = read_mesh(path)
     m = prepare_mesh(V, faces)
-    ob = mesh_object("Fandisk", m.V, m.F)
+    ob = mesh_object("Part", m.V, m.F)
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
-    fo = bpy.data.objects["Fandisk Features"]
+    fo = bpy.data.objects["Part Features"]
     cv = fo.data
     o = np.empty(len(cv.curves) + 1, np.int32)
     cv.curve_offset_data.foreach_get("value", o)
     crease = curve_attr(cv, "crest_crease", dtype=bool)
     P = curve_attr(cv, "position", 3).astype(float)
-    lengths = [np.linalg.norm(np.diff(P[o[i]:o[i + 1]], axis=0), axis=1).sum() if crease[i] else 0 for i in
-               range(len(crease))]
+    e = curve_attr(cv, "crest_edge", 2, dtype=np.int32)
+    t = curve_attr(cv, "crest_t")
+    lengths = [np.linalg.norm(np.diff(P[o[i]:o[i + 1]], axis=0), axis=1).sum()
+               if crease[i] and _on_sharp_edges(m, e, t, slice(o[i], o[i + 1])) else 0 for i in range(len(crease))]
     c = int(np.argmax(lengths))
+    assert lengths[c] > 4 * m.h
     sl = slice(o[c], o[c + 1])
     N, A = face_normals_areas(m.V, m.F)
     vn = np.zeros_like(m.V)
     np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
-    e = curve_attr(cv, "crest_edge", 2, dtype=np.int32)
-    t = curve_attr(cv, "crest_t")
     nrm = ((1 - t[sl])[:, None] * vn[e[sl, 0]] + t[sl][:, None] * vn[e[sl, 1]]).mean(0)
     nrm /= np.linalg.norm(nrm)
-    Q = P.copy()
-    Q[sl] += 5 * m.h * nrm
+    Q = move(P, sl, nrm, m.h)
     cv.attributes["position"].data.foreach_set("vector", Q.astype(np.float32).ravel())
     # lines that touch the moved one (share a corner) before the edit
     near = [i for i in range(len(crease)) if i != c and
             np.min(np.linalg.norm(P[o[i]:o[i + 1], None] - P[None, sl], axis=2)) < 0.1 * m.h]
-    assert len(near) >= 2
+    assert len(near) >= min_touching
     bpy.context.view_layer.objects.active = ob
     return ob, m, sl, near, o, e, t
+
+
+def along_normal(P, sl, nrm, h):
+    Q = P.copy()
+    Q[sl] += 5 * h * nrm
+    return Q
+
+
+def rotated(deg):
+    """The line turned by ``deg`` about its mean normal through its centre (R in a view along it)."""
+    def move(P, sl, nrm, h):
+        a = np.radians(deg)
+        K = np.array([[0, -nrm[2], nrm[1]], [nrm[2], 0, -nrm[0]], [-nrm[1], nrm[0], 0]])
+        R = np.eye(3) + np.sin(a) * K + (1 - np.cos(a)) * K @ K
+        Q = P.copy()
+        c = P[sl].mean(0)
+        Q[sl] = (P[sl] - c) @ R.T + c
+        return Q
+    return move
+
+
+@pytest.fixture
+def fandisk_edit():
+    return _edit(FANDISK, along_normal)
 
 
 def _key(ob):
@@ -61,7 +99,21 @@ def _key(ob):
 
 @pytest.mark.parametrize("method", ["arap", "laplacian_cotan"])
 def test_moving_a_crease_of_the_fandisk_holds(fandisk_edit, method, capsys):
-    ob, m, sl, near, o, e, t = fandisk_edit
+    check_edit(fandisk_edit, method, capsys)
+
+
+@pytest.mark.parametrize("method", ["arap", "laplacian_cotan"])
+@pytest.mark.parametrize("move", ["normal", "rotate +10", "rotate -10"])
+def test_editing_a_crease_of_the_rocker_arm_holds(method, move, capsys):
+    """The rocker arm (a remeshed scan of a CAD part; its longest line on edges sharper than
+    40 degrees is 4.4 h long and touches no other line, though 10 lines pass within the
+    junction radius): moved 5 h, or turned by 10 degrees, with the default options."""
+    mv = along_normal if move == "normal" else rotated(float(move.split()[1]))
+    check_edit(_edit(MESHES / "c3d_rocker-arm.obj", mv, min_touching=0), method, capsys)
+
+
+def check_edit(edit, method, capsys):
+    ob, m, sl, near, o, e, t = edit
     assert bpy.ops.mesh.crestline_deform(method=method) == {"FINISHED"}
     report = capsys.readouterr().out
     assert "fold-overs 0" in report and "largest move" in report and "handle error" in report
@@ -71,7 +123,7 @@ def test_moving_a_crease_of_the_fandisk_holds(fandisk_edit, method, capsys):
     assert np.linalg.norm(X - m.V, axis=1).max() <= 1.5 * 5 * m.h
     assert corner_angles(X, m.F).min() > 0.5
     on = (1 - t)[:, None] * X[e[:, 0]] + t[:, None] * X[e[:, 1]]
-    fo = bpy.data.objects["Fandisk Features"]
+    fo = bpy.data.objects["Part Features"]
     target = curve_attr(fo.data, "position", 3).astype(float)
     assert np.linalg.norm(on[sl] - target[sl], axis=1).max() <= 0.05 * m.h  # handle error
     for i in near:  # the lines that met the moved line still meet it
