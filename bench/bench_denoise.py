@@ -69,7 +69,7 @@ def main(argv=None) -> int:
         have_ml = False
         print("MeshLab rows skipped: pymeshlab is not installed (pip install pymeshlab)")
     print(f"denoising  sigma = {a.sigma} h normal noise, seed 0; errors against the clean mesh")
-    print(f"{'mesh':14} {'method':26} {'crease_deg':>10} {'flat_deg':>9} {'rms_h':>7} {'volume_%':>9} {'s':>6}")
+    print(f"{'mesh':14} {'method':28} {'crease_deg':>10} {'flat_deg':>9} {'rms_h':>7} {'volume_%':>9} {'s':>6}")
     for name in CASES:
         path = MESHES / name
         if not path.exists():
@@ -80,7 +80,8 @@ def main(argv=None) -> int:
         V, F = m.V, m.F
         Vn, h = noisy(V, F, a.sigma)
         band = crease_band(V, F)
-        rows = [("noisy input", None, None), ("Crestline (default)", crestline, "bilateral"),
+        rows = [("noisy input", None, None), ("Crestline (default: Auto)", crestline, "auto"),
+                ("Crestline Feature-Preserving", crestline, "bilateral"),
                 ("Crestline Hu et al.", crestline, "ridge"), ("Crestline plain Laplacian", crestline, "laplacian")]
         if have_ml:
             rows += [("MeshLab Taubin (30)", meshlab, "taubin"), ("MeshLab two-step", meshlab, "two-step")]
@@ -89,14 +90,14 @@ def main(argv=None) -> int:
             X = Vn if fn is None else fn(Vn, F, arg)
             dt = time.perf_counter() - t
             e = denoise_errors(np.asarray(X, float), V, F, band, h)
-            print(f"{name.split('.')[0][:14]:14} {label:26} {e['crease_deg']:10.1f} {e['flat_deg']:9.1f} "
+            print(f"{name.split('.')[0][:14]:14} {label:28} {e['crease_deg']:10.1f} {e['flat_deg']:9.1f} "
                   f"{e['rms_h']:7.3f} {e['volume_pct']:9.2f} {dt:6.2f}")
     V, F = shapes.ellipsoid(a.size)
     Vn, h = noisy(V, F, a.sigma)
-    times = {"default": [], "plain Laplacian": []}
+    times = {"default": [], "plain Laplacian": []}  # the ellipsoid: Auto runs the filter
     E0 = np.zeros((0, 2), int)
     for _ in range(3):
-        for label, method in (("default", "bilateral"), ("plain Laplacian", "laplacian")):
+        for label, method in (("default", "auto"), ("plain Laplacian", "laplacian")):
             t = time.perf_counter()
             smooth_keeping_lines(Vn, F, idx=E0, w=np.zeros((0, 2)), method=method)
             times[label].append(time.perf_counter() - t)

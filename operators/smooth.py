@@ -20,6 +20,9 @@ from .common import SceneDefaults, poll_curves, with_props
 
 WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
 METHOD_ITEMS = [
+    ("auto", "Auto", "Feature-Preserving on meshes of smooth patches meeting at sharp creases (CAD parts), "
+                     "Plain Laplacian on meshes that bend everywhere (organic shapes, scans), where it is "
+                     "closer to the true surface; the report says which ran"),
     ("bilateral", "Feature-Preserving", "Bilateral filtering of the face normals that never averages across a "
                                         "feature line or a crease, then the vertices follow (Zheng et al. 2011)"),
     ("ridge", "Keep Feature Lines", "Laplacian smoothing with the feature lines as soft constraints (Hu et al.)"),
@@ -30,7 +33,7 @@ METHOD_ITEMS = [
 
 
 SMOOTH_PROPS = dict(
-    smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="bilateral"),
+    smooth_method=EnumProperty(name="Method", items=METHOD_ITEMS, default="auto"),
     smooth_feature_angle=FloatProperty(
         name="Feature Angle", default=20.0, min=1.0, max=90.0,
         description="Feature-Preserving: faces whose normals differ by more than about this angle (degrees) do "
@@ -87,7 +90,8 @@ class MESH_OT_crestline_smooth(BackgroundWork, SceneDefaults, bpy.types.Operator
                                      "method, or turn the preset off")
             opts.update(PAPER_PRESET)
         # per-line weights (NaN where unset)
-        opts.update(method=self.smooth_method, line_omega=feature_io.curve_float(fo.data, WEIGHT_ATTR),
+        method = self.smooth_method
+        opts.update(method=method, line_omega=feature_io.curve_float(fo.data, WEIGHT_ATTR),
                     line_lambda=feature_io.curve_float(fo.data, LAMBDA_ATTR),
                     barrier_lines=feature_io.curve_flags(fo.data, "crest_crease"))
 
@@ -99,8 +103,10 @@ class MESH_OT_crestline_smooth(BackgroundWork, SceneDefaults, bpy.types.Operator
 
         def finish(res):
             shape_keys.write_shape_key(mesh_obj, shape_keys.SMOOTH_KEY, res.X)
-            return [("INFO", f"{mesh_obj.name}: smoothed with {int(keep.sum())} line points, "
-                             f"{res.iterations} solves in {time.perf_counter() - t0:.2f} s ({res.backend})")]
+            chosen = {"bilateral": "Feature-Preserving", "laplacian": "Plain Laplacian"}.get(res.method, res.method)
+            how = f"{chosen}{' (Auto)' if method == 'auto' else ''}"
+            return [("INFO", f"{mesh_obj.name}: smoothed ({how}) with {int(keep.sum())} line points, "
+                             f"{res.iterations} steps in {time.perf_counter() - t0:.2f} s ({res.backend})")]
 
         return Work(compute, finish, size=len(V), what=f"smoothing '{mesh_obj.name}'", target=mesh_obj)
 

@@ -30,7 +30,7 @@ import scipy.sparse as sp
 from ..mesh import TriMesh, face_normals_areas
 from ..progress import checkpoint, stage
 
-__all__ = ["SIGMA_R", "filter_normals", "follow_normals", "denoise"]
+__all__ = ["SIGMA_R", "BENT_MAX", "bent_fraction", "filter_normals", "follow_normals", "denoise"]
 
 SIGMA_R = 0.35  # the range weight's width: normals differing by more (|n_i - n_j|, 0.35 ~ 20 deg) barely mix
 
@@ -192,12 +192,36 @@ def _volume(X: np.ndarray, F: np.ndarray) -> float:
     return float(det.sum() / 6.0)
 
 
+#: "Auto" smoothing: the largest fraction of edges whose filtered face normals still differ by
+#: 5-30 degrees for which the bilateral filter is used. Measured with sigma 0.3 h noise: where
+#: the filter beats the plain Laplacian (RMS to the clean surface, h): fandisk 0.016 (0.078
+#: against 0.117), capped cylinder 0.001 (0.058 / 0.093), bumpy cube 0.013 (0.064 / 0.076),
+#: ellipsoid 0.007, two bumps 0.007, torus 0.087 (0.054 / 0.070); where the Laplacian is
+#: closer: Max Planck 0.14 (0.092 / 0.128), rocker arm 0.18 (0.095 / 0.152), rounded box 0.21
+#: (0.074 / 0.205), bunny 0.21 (0.123 / 0.173), fertility 0.34 (0.087 / 0.125). A coarse
+#: tessellation of a curved surface bends its normals everywhere, and the filter then keeps
+#: noise as if it were features.
+BENT_MAX = 0.1
+
+
+def bent_fraction(mesh: TriMesh, N: np.ndarray) -> float:
+    """The fraction of interior edges whose two face normals N differ by 5 to 30 degrees."""
+    ef = mesh.edge_faces[(mesh.edge_faces >= 0).all(axis=1)]
+    if not len(ef):
+        return 0.0
+    c = np.einsum("ij,ij->i", N[ef[:, 0]], N[ef[:, 1]])
+    return float(np.mean((c < np.cos(np.radians(5.0))) & (c > np.cos(np.radians(30.0)))))
+
+
 def denoise(mesh: TriMesh, *, iterations: int = 40, sigma_r: float = SIGMA_R, vertex_iterations: int = 10,
-            cut_edges: np.ndarray | None = None, keep_volume: bool = True) -> np.ndarray:
-    """Filtered normals, then vertices that follow them; a closed mesh keeps its volume."""
+            cut_edges: np.ndarray | None = None, keep_volume: bool = True,
+            normals: np.ndarray | None = None) -> np.ndarray:
+    """Filtered normals (or the given ``normals``), then vertices that follow them; a closed mesh
+    keeps its volume."""
     V, F = mesh.V, mesh.F
     with stage(0.0, 0.8):
-        N = filter_normals(mesh, V, iterations=iterations, sigma_r=sigma_r, cut_edges=cut_edges)
+        N = normals if normals is not None else filter_normals(mesh, V, iterations=iterations, sigma_r=sigma_r,
+                                                                cut_edges=cut_edges)
     used = mesh.referenced()
     with stage(0.8, 1.0):
         X = follow_normals(V, F, N, iterations=vertex_iterations, fixed=~used)

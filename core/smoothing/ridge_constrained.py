@@ -32,13 +32,13 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
-from ..progress import checkpoint
+from ..progress import checkpoint, stage
 from ..validation import as_indices, as_points
-from .normal_filter import SIGMA_R, denoise
+from .normal_filter import BENT_MAX, SIGMA_R, bent_fraction, denoise, filter_normals
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 
-SMOOTH_METHODS = ("bilateral", "ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
+SMOOTH_METHODS = ("auto", "bilateral", "ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
 #: Hu et al. 2014, §V: omega = 0.9, lambda = 0, no positional term, one solve
 PAPER_PRESET = {"omega": 0.9, "lam": 0.0, "epsilon": 0.0, "iterations": 1}
 
@@ -51,6 +51,7 @@ class SmoothResult:
     factor_seconds: float
     solve_seconds: float
     iterations: int
+    method: str = ""  # the method that ran ("auto" resolves to "bilateral" or "laplacian")
 
 
 def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
@@ -199,7 +200,7 @@ def smooth_keeping_lines(
     idx: np.ndarray,
     w: np.ndarray,
     point_line: np.ndarray | None = None,
-    method: str = "bilateral",
+    method: str = "auto",
     omega: float = 1.0,
     lam: float = 0.0,
     epsilon: float = 1.0,
@@ -216,7 +217,11 @@ def smooth_keeping_lines(
     """Smooth a mesh while keeping its features; the feature lines (constraint rows ``idx``,
     ``w``) guide it.
 
-    ``method`` "bilateral" (default, normal_filter.py): bilateral filtering of the face normals
+    ``method`` "auto" (default): "bilateral" on meshes of smooth patches meeting at sharp creases
+    (CAD parts), "laplacian" on meshes whose filtered normals still bend everywhere (organic
+    shapes, scans), told apart by normal_filter.bent_fraction of the bilateral filter's normals
+    (``BENT_MAX``); ``SmoothResult.method`` says which ran.
+    "bilateral" (normal_filter.py): bilateral filtering of the face normals
     over ``filter_iterations`` steps of range width ``sigma_r``, never across an edge that one of
     the ``barrier_lines`` (c,) bool by line (e.g. the exact creases) lies on (a line with
     ``line_omega`` 0 does not block), then the vertices follow the normals and a closed mesh
@@ -245,7 +250,7 @@ def smooth_keeping_lines(
         factorisation; direct otherwise (eps = 0, the paper's system, is ill-conditioned).
     """
     solver = _check_options(method, omega, lam, epsilon, iterations, solver)
-    if method == "bilateral" and (filter_iterations < 1 or not 0 < sigma_r < 2):
+    if method in ("auto", "bilateral") and (filter_iterations < 1 or not 0 < sigma_r < 2):
         raise OptionError("filter_iterations must be >= 1 and sigma_r in (0, 2)")
     cache = DEFAULT_CACHE if cache is None else cache
     mesh = prepare_mesh(vertices, faces)
@@ -253,18 +258,24 @@ def smooth_keeping_lines(
     n = len(V0)
     idx, w, point_line = _line_rows(idx, w, point_line, n)
     t0 = time.perf_counter()
-    if method == "bilateral":  # no Laplacian, no factorisation
+    if method in ("auto", "bilateral"):  # no Laplacian, no factorisation
         cut = _cut_edges(mesh, idx, w, point_line, line_omega, barrier_lines)
-        X = denoise(mesh, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut)
-        if lam > 0:
-            X = lam * V0 + (1.0 - lam) * X
-        return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations)
+        with stage(0.0, 0.8):
+            N = filter_normals(mesh, V0, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut)
+        if method == "bilateral" or bent_fraction(mesh, N) <= BENT_MAX:
+            with stage(0.8, 1.0):
+                X = denoise(mesh, normals=N)
+            if lam > 0:
+                X = lam * V0 + (1.0 - lam) * X
+            return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations,
+                                "bilateral")
+        method = "laplacian"  # organic: the filter would keep the noise (see BENT_MAX)
     L = uniform_laplacian(n, mesh.E)
     line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     if method in ("normal_shrink", "normal_shrink_fixed"):
         fixed = line_vertices if method == "normal_shrink_fixed" else np.zeros(0, np.int64)
         X = _umbrella_shrink(mesh, V0.copy(), L, fixed, 0.5, iterations)
-        return SmoothResult(X, False, "explicit", 0.0, time.perf_counter() - t0, iterations)
+        return SmoothResult(X, False, "explicit", 0.0, time.perf_counter() - t0, iterations, method)
     use_lines = method == "ridge" and len(idx) > 0 and omega > 0
     if epsilon == 0 and not use_lines:
         raise OptionError("with Shape Keeping 0 (the Paper Preset) nothing holds the mesh but the feature lines, "
@@ -306,4 +317,4 @@ def smooth_keeping_lines(
         X = X.copy()
         X[loose] = V0[loose]
     return SmoothResult(X, bool(built), sol.backend, sol.factor_seconds if built else 0.0,
-                        time.perf_counter() - t1, iterations)
+                        time.perf_counter() - t1, iterations, method)

@@ -35,11 +35,12 @@ def noisy_fandisk():
     return ob, bpy.data.objects["Fandisk Features"], Vn, m.h
 
 
-def test_smooth_operator_writes_shape_key_and_undo_restores(noisy_fandisk):
+def test_smooth_operator_writes_shape_key_and_undo_restores(noisy_fandisk, capsys):
     ob, fo, Vn, h = noisy_fandisk
     bpy.context.view_layer.objects.active = ob
     bpy.ops.ed.undo_push(message="before smoothing")
     assert bpy.ops.mesh.crestline_smooth("EXEC_DEFAULT", True) == {"FINISHED"}
+    assert "smoothed (Feature-Preserving (Auto))" in capsys.readouterr().out  # a CAD part: the filter
     X = key(ob, "Crestline Smooth")
     assert np.allclose(key(ob, "Basis"), Vn, atol=1e-6)  # the user's mesh is untouched
     # smoother: the mean umbrella length drops

@@ -143,3 +143,38 @@ def test_default_smoothing_of_the_noisy_fandisk(shared_meshes):
     assert e["crease_deg"] <= 8.0 and e["flat_deg"] <= 4.0, e
     assert e["rms_h"] <= 0.12 and abs(e["volume_pct"]) <= 0.5, e
     assert e["rms_h"] < plain["rms_h"] and e["crease_deg"] < plain["crease_deg"], (e, plain)
+
+
+@pytest.mark.parametrize("shape, expect", [
+    (lambda: shapes.capped_cylinder(6000), "bilateral"),  # smooth patches, sharp rims
+    (lambda: shapes.ellipsoid(6000), "bilateral"),  # finely tessellated: the filter wins there too
+    (lambda: shapes.rounded_box(6000), "laplacian"),  # coarse rounded edges: normals bend everywhere
+])
+def test_auto_smoothing_picks_the_method_closer_to_the_clean_surface(shape, expect):
+    from samples.metrics import crease_band, denoise_errors, noisy
+
+    V, F = shape()
+    m = prepare_mesh(V, F)
+    V, F = m.V, m.F
+    Vn, h = noisy(V, F, 0.3)
+    E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
+    runs = {k: smooth_keeping_lines(Vn, F, idx=E0, w=w0, method=k) for k in ("auto", "bilateral", "laplacian")}
+    assert runs["auto"].method == expect
+    assert np.array_equal(runs["auto"].X, runs[expect].X)  # exactly that method's result
+    band = crease_band(V, F)
+    rms = {k: denoise_errors(r.X, V, F, band, h)["rms_h"] for k, r in runs.items()}
+    other = "laplacian" if expect == "bilateral" else "bilateral"
+    assert rms[expect] < rms[other], rms
+
+
+def test_auto_smoothing_on_the_noisy_bunny_and_fandisk(shared_meshes):
+    """The shared bunny (coarse, organic): the plain Laplacian; the fandisk: the filter."""
+    from samples.meshfile import read_mesh
+    from samples.metrics import noisy
+
+    for name, expect in (("libigl_bunny.off", "laplacian"), ("libigl_fandisk.off", "bilateral")):
+        V, faces = read_mesh(shared_meshes / name)
+        m = prepare_mesh(V, faces)
+        Vn, _ = noisy(m.V, m.F, 0.3)
+        res = smooth_keeping_lines(Vn, m.F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)))
+        assert res.method == expect, name
