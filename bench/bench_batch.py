@@ -1,6 +1,6 @@
 """Batch runs: meshes per second, serial against a local Dask cluster, on this machine.
 
-    .venv/bin/python bench/bench_batch.py [--meshes 48] [--vertices 6000] [--rounds 2]
+    .venv/bin/python bench/bench_batch.py [--meshes 96] [--vertices 6000] [--rounds 2]
 
 Generates ``--meshes`` meshes (five kinds, OFF/OBJ/PLY/STL), then, interleaved ``--rounds``
 times, runs ``crestline.batch.run`` serially (one process, no Dask) and on a local cluster
@@ -31,7 +31,7 @@ from crestline.meshes import load_mesh  # noqa: E402
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser()
-    ap.add_argument("--meshes", type=int, default=48)
+    ap.add_argument("--meshes", type=int, default=96)
     ap.add_argument("--vertices", type=int, default=6000)
     ap.add_argument("--rounds", type=int, default=2)
     a = ap.parse_args(argv)

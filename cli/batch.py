@@ -39,6 +39,9 @@ SUMMARY_FIELDS = ("input", "status", "message", "vertices", "faces", "lines", "r
 #: back to the OS) with a 32 MiB mmap threshold measured 0.36 s. Variables set in the shell win.
 WORKER_ENV = {"MALLOC_TRIM_THRESHOLD_": str(128 << 20), "MALLOC_MMAP_THRESHOLD_": str(32 << 20),
               "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: Dask settings of the local cluster: no statistical profiler (it samples the task's stack
+#: every 10 ms, which the task pays for) and a slower system monitor.
+WORKER_CONFIG = {"distributed.worker.profile.enabled": False, "distributed.admin.system-monitor.interval": "2s"}
 
 
 @dataclass
@@ -195,7 +198,7 @@ def _on_dask(jobs: list[Job], options: dict, scheduler: str | None, workers: int
         # one single-threaded process per core (the BLAS in each must not fight the others), with
         # the worker allocator of WORKER_MALLOC instead of Dask's default (see there)
         env = {**dask.config.get("distributed.nanny.pre-spawn-environ"), **WORKER_ENV}
-        with dask.config.set({"distributed.nanny.pre-spawn-environ": env}):
+        with dask.config.set({"distributed.nanny.pre-spawn-environ": env, **WORKER_CONFIG}):
             cluster = LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1, processes=True,
                                    dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
@@ -203,8 +206,11 @@ def _on_dask(jobs: list[Job], options: dict, scheduler: str | None, workers: int
         ver = version()
         futures = {}
         for i, job in enumerate(jobs):
+            # biggest files first: the last tasks of a run are then short and no worker idles long
+            size = job.path.stat().st_size if job.path.exists() else 0
             fut = client.submit(extract_file, str(job.path), options, job.sha256, job.path.name, ver,
-                                key=f"crestline-extract-{i}-{job.hash[:16]}", pure=False, retries=1)
+                                key=f"crestline-extract-{i}-{job.hash[:16]}", pure=False, retries=1,
+                                priority=size)
             futures[fut.key] = (fut, job)
         for fut in as_completed([f for f, _ in futures.values()]):
             job = futures[fut.key][1]
