@@ -7,7 +7,7 @@ from __future__ import annotations
 import bpy
 from bpy.props import BoolProperty, EnumProperty, FloatProperty, IntProperty, StringProperty
 
-from ..core.deform.job import deform_to_curves
+from ..core.deform.job import SMOOTH_ROTATIONS, deform_to_curves
 from . import feature_io, mesh_io, shape_keys
 from .background import BackgroundWork, Work
 from .common import SceneDefaults, with_props
@@ -27,6 +27,10 @@ DEFORM_PROPS = dict(
                       description="Meet the curve positions exactly instead of in least squares"),
     iterations=IntProperty(name="Iterations", default=20, min=1, max=500,
                            description="ARAP local/global iterations (at most)"),
+    smooth_rotations=FloatProperty(name="Rotation Smoothness", default=SMOOTH_ROTATIONS, min=0.0, soft_max=10.0,
+                                   description="ARAP: how strongly neighbouring vertices turn alike (SR-ARAP); "
+                                               "spreads a squeeze over a few rings instead of folding triangles. "
+                                               "0 = plain ARAP"),
     free_unmoved=BoolProperty(name="Free Unmoved Lines", default=False,
                               description="Lines whose points did not move are free instead of anchors"),
     roi=FloatProperty(name="Region of Interest", default=0.0, min=0.0, soft_max=200.0,
@@ -56,7 +60,7 @@ def prepare(mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cach
         anchors=_anchors(mesh_obj, opts["anchor_group"], topo, anchor_cache), roi_distance=opts["roi"],
         roi_regions=opts.get("roi_regions", False), closed=feature_io.curve_cyclic(feat_obj.data),
         junction_length=opts.get("junction_length", 6.0), topology=topo, require_moved=require_moved,
-        angle_report=opts.get("angle_report", True),
+        angle_report=opts.get("angle_report", True), smooth_rotations=opts.get("smooth_rotations", SMOOTH_ROTATIONS),
     )
     return V, F, kw
 

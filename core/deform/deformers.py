@@ -10,6 +10,11 @@ outside the region of interest) and removed from the unknowns.
 * ARAP (Sorkine & Alexa 2007): ``E = 1/4 sum_i sum_j w_ij |(x_i - x_j) - R_i (v_i - v_j)|^2
   + omega^2 / 2 |C x - c|^2`` with cotangent w_ij clamped at 0, alternating the local step (batched
   closest rotations) and the global step ``(L + omega^2 C^T C) x = b(R) + omega^2 C^T c``.
+  Optionally with smooth rotations (SR-ARAP, Levi & Gotsman 2015):
+  ``+ beta h^2 / 4 sum_ij w_ij |R_i - R_j|_F^2``, whose local step adds ``beta h^2 sum_j w_ij R_j``
+  (the neighbours' last rotations) to every covariance; the global step, and so the factorisation,
+  is unchanged. It spreads a compression over a few rings where plain ARAP buckles into
+  fold-overs (a crease turned towards a pinned neighbour on the shared fandisk).
 
 Soft mode uses omega as the handle weight. Hard mode meets the constraints exactly with the
 method of multipliers on the same factorised matrix: ``x_k = A^-1 (b + omega^2 C^T (c + y_k))``,
@@ -194,7 +199,10 @@ class ARAPDeformer(_Base):
     back-substitution.
     """
 
-    def __init__(self, sysd: DeformSystem, *, hard: bool = False, backend: str = "auto"):
+    def __init__(self, sysd: DeformSystem, *, hard: bool = False, backend: str = "auto",
+                 smooth_rotations: float = 0.0):
+        if not smooth_rotations >= 0:
+            raise OptionError(f"rotation smoothness must be >= 0 (got {smooth_rotations})")
         V, F = sysd.V, sysd.F
         n = len(V)
         self.IJ, self.wij = _edge_cot_weights(V, F)
@@ -203,6 +211,9 @@ class ARAPDeformer(_Base):
                           shape=(n, n)).tocsr()
         L = (sp.diags(np.asarray(W.sum(1)).ravel()) - W).tocsr()
         super().__init__(sysd, L, normal=False, backend=backend, hard=hard)
+        self.W = W
+        self.beta = float(smooth_rotations)
+        self._R: np.ndarray | None = None  # the last local step's rotations (SR-ARAP's neighbours)
         self.ev = np.take(V, i, axis=0) - np.take(V, j, axis=0)
         # Per rest-edge-vector component b, with c_ij = w_ij (v_i - v_j)_b over directed pairs:
         #   S_i[:, b] = sum_j c_ij (x_i - x_j)          -> S[:, :, b] = M_b @ X
@@ -244,11 +255,14 @@ class ARAPDeformer(_Base):
         Horn's quaternion matrix from the previous rotations, which never lowers tr(R^T S) (so
         the energy never rises) and converges to the exact rotations over the iterations."""
         S = self.covariances(X)
+        if self.beta > 0 and self._R is not None:
+            S += (self.beta * self.h**2) * (self.W @ self._R.reshape(self.n, 9)).reshape(self.n, 3, 3)
         if warm and self._q is not None:
             R, self._q = improve_rotations(S, self._q, steps=3)
-            return R
-        R = closest_rotations(S)
-        self._q = rotations_to_quaternions(R)
+        else:
+            R = closest_rotations(S)
+            self._q = rotations_to_quaternions(R)
+        self._R = R
         return R
 
     def _rhs_full(self, R: np.ndarray) -> np.ndarray:
@@ -265,9 +279,13 @@ class ARAPDeformer(_Base):
         return bU
 
     def energy(self, X: np.ndarray, R: np.ndarray, targets: np.ndarray) -> float:
-        """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the soft constraint term)."""
+        """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the rotation smoothness and
+        the soft constraint term)."""
         Xc = X - self.s.V.mean(axis=0)
         e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * self._rhs_full(R))) + self.c0
+        if self.beta > 0:
+            dR = (R[self.IJ[:, 0]] - R[self.IJ[:, 1]]).reshape(-1, 9)
+            e += 0.25 * self.beta * self.h**2 * float(np.sum(self.wij * np.einsum("ij,ij->i", dR, dR)))
         if self.hard:
             return e
         return e + 0.5 * self.w2 * float(np.sum((self.C @ X - targets) ** 2))
@@ -278,6 +296,8 @@ class ARAPDeformer(_Base):
         the rest shape) until the relative energy decrease is below ``tol`` or ``iterations``
         is reached. ``record`` stores the energy after every iteration (at optimal rotations)."""
         targets = np.asarray(targets, float)
+        if not warm:
+            self._R = self._q = None  # a cold start carries nothing of earlier solves
         if X0 is not None:
             X = X0
         elif warm and self.last is not None:

@@ -22,9 +22,11 @@ from .constraints import constraints_from_curves
 from .deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
 from .junctions import JUNCTION_LENGTH
 
-__all__ = ["METHODS", "DeformResult", "deform_to_curves"]
+__all__ = ["METHODS", "SMOOTH_ROTATIONS", "DeformResult", "deform_to_curves"]
 
 METHODS = ("arap", "laplacian_cotan", "laplacian_uniform")
+SMOOTH_ROTATIONS = 1.0  # ARAP's rotation smoothness beta (deformers.py): on the shared fandisk, a crease
+#: turned 10 degrees towards a pinned neighbour folds 10 triangles with 0 and none with 0.5-8
 
 
 @dataclass
@@ -121,13 +123,15 @@ def deform_to_curves(
     closed: np.ndarray | None = None,
     junction_length: float = JUNCTION_LENGTH,
     angle_report: bool = True,
+    smooth_rotations: float = SMOOTH_ROTATIONS,
 ) -> DeformResult:
     """Deform (V, F) so that the bound curve points reach ``position``.
 
     ``roi_regions`` limits the solve to the regions (segmentation by the lines themselves) that
     touch a moved point; every other vertex is pinned. Unmoved lines that meet a moved one bend to
     meet it over ``junction_length`` h (core.deform.junctions); ``closed`` (c,) marks closed curves.
-    ``angle_report`` False leaves the corner-angle figures of ``quality`` out (NaN): the live
+    ``smooth_rotations`` (ARAP only) weighs SR-ARAP's rotation smoothness (deformers.py; 0: plain
+    ARAP). ``angle_report`` False leaves the corner-angle figures of ``quality`` out (NaN): the live
     preview shows fold-overs only, and the angles are a third of a Laplacian update's time.
 
     Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
@@ -137,6 +141,8 @@ def deform_to_curves(
         raise OptionError(f"method must be one of {', '.join(METHODS)}, not {method!r}")
     if omega <= 0 or iterations < 1:
         raise OptionError(f"handle weight must be > 0 and iterations >= 1 (got {omega}, {iterations})")
+    if not smooth_rotations >= 0:
+        raise OptionError(f"rotation smoothness must be >= 0 (got {smooth_rotations})")
     t0 = time.perf_counter()
     cache = DEFAULT_CACHE if cache is None else cache
     V = as_vertices(V)
@@ -169,14 +175,14 @@ def deform_to_curves(
                              "or widen the region of interest")
     if len(cc.idx) == 0 and len(cc.fixed) == 0:
         raise CrestlineError("nothing constrains the mesh: no bound curve points and no anchors")
-    key = array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed)
+    key = array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed, smooth_rotations if method == "arap" else 0)
     built = []
 
     def build():
         built.append(True)
         sysd = DeformSystem(V, F, cc.idx, cc.w, cc.fixed, omega, key=key)
         if method == "arap":
-            return ARAPDeformer(sysd, hard=hard, backend=backend)
+            return ARAPDeformer(sysd, hard=hard, backend=backend, smooth_rotations=smooth_rotations)
         return LaplacianDeformer(sysd, weights=method.split("_")[1], hard=hard, backend=backend)
 
     deformer = cache.get(key, build)

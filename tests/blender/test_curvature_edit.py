@@ -51,7 +51,9 @@ def test_deform_then_restore_cures_the_dent_between_the_moved_lines():
     P[:, 0] += np.sign(P[:, 0]) * 0.15  # pull the two bumps' lines apart
     fo.data.attributes["position"].data.foreach_set("vector", P.astype(np.float32).ravel())
     bpy.context.view_layer.objects.active = ob
-    assert bpy.ops.mesh.crestline_deform(method="arap", iterations=50) == {"FINISHED"}
+    # plain ARAP (no rotation smoothness) leaves the deeper dent: curvature deviation 0.23 there,
+    # against 0.057 with the default smooth rotations; restore takes either below 0.01
+    assert bpy.ops.mesh.crestline_deform(method="arap", iterations=50, smooth_rotations=0.0) == {"FINISHED"}
     X = key(ob).astype(float)
     flat = (np.abs(V[:, 0]) < 0.15) & (np.abs(V[:, 1]) < 0.6)
     k1, k2 = target_curvatures(V, F)

@@ -85,11 +85,6 @@ def rotated(deg):
     return move
 
 
-@pytest.fixture
-def fandisk_edit():
-    return _edit(FANDISK, along_normal)
-
-
 def _key(ob):
     kb = ob.data.shape_keys.key_blocks["Crestline"]
     X = np.empty(len(kb.data) * 3, np.float32)
@@ -98,8 +93,13 @@ def _key(ob):
 
 
 @pytest.mark.parametrize("method", ["arap", "laplacian_cotan"])
-def test_moving_a_crease_of_the_fandisk_holds(fandisk_edit, method, capsys):
-    check_edit(fandisk_edit, method, capsys)
+@pytest.mark.parametrize("move", ["normal", "rotate +10", "rotate -10"])
+def test_editing_a_crease_of_the_fandisk_holds(method, move, capsys):
+    """The fandisk's longest crease (56 h): moved 5 h, or turned by 10 degrees, which brings its
+    end 4.8 h towards the parallel line 4.8 h away across a side wall (plain ARAP buckled that
+    wall into 10 fold-overs at +10 degrees; the smooth rotations spread the squeeze)."""
+    mv = along_normal if move == "normal" else rotated(float(move.split()[1]))
+    check_edit(_edit(FANDISK, mv), method, capsys)
 
 
 @pytest.mark.parametrize("method", ["arap", "laplacian_cotan"])

@@ -113,6 +113,9 @@ def test_circularize_then_restore_curvature(bumps):
     from core.editing.engine import target_curvatures
 
     ob, fo, V, F = bumps
+    # plain ARAP, as in the paper: its curvature change away from the lines is 0.26 here, against
+    # 0.070 with the default smooth rotations; Restore takes either to 0.036-0.038
+    bpy.context.scene.crestline.smooth_rotations = 0.0
     cv = fo.data
     kinds = curve_attr(cv, "crest_kind", dtype=np.int8)
     offs = np.empty(len(cv.curves) + 1, np.int32)

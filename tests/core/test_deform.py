@@ -9,7 +9,7 @@ import scipy.sparse.linalg as spla
 
 from core.deform.deformers import ARAPDeformer, DeformSystem, LaplacianDeformer
 from core.deform.job import deform_to_curves
-from core.errors import CrestlineError, SolverError
+from core.errors import CrestlineError, OptionError, SolverError
 from core.linalg.cache import FactorCache
 from core.linalg.solvers import SPDSolver, available_backends
 from core.lines.binding import rows_matrix, stack_lines
@@ -82,6 +82,34 @@ def test_rigid_rotation_arap_exact_uniform_laplacian_distorts(egg):
     # plain Laplacian coordinates are not rotation invariant: the known distortion, measured
     assert err["laplacian_uniform"] > 1e-2
     assert err["laplacian_cotan"] > 1e-3
+
+
+def test_smooth_rotations_keep_rigid_motions_and_add_their_energy(egg):
+    """SR-ARAP (beta > 0): a rigid edit is still reproduced exactly (equal rotations cost
+    nothing), the energy holds beta h^2 / 4 sum_ij w_ij |R_i - R_j|^2 (checked by a loop over
+    the edges), and a bend comes out with smoother rotations than plain ARAP's."""
+    V, F, idx, w, P = egg
+    sysd = DeformSystem(V, F, idx, w, np.zeros(0, int), 10.0)
+    R = shapes.random_rotation(9)
+    D = ARAPDeformer(sysd, smooth_rotations=2.0)
+    assert np.abs(D.solve(P @ R.T, warm=False) - V @ R.T).max() <= 2e-4
+    target = P.copy()
+    top = P[:, 2] > 0.3
+    target[top] = P[top] @ shapes.random_rotation(4).T * 0.9
+    plain = ARAPDeformer(sysd)
+    Xp = plain.solve(target, iterations=40, warm=False)
+    Xs = D.solve(target, iterations=40, warm=False)
+    Rs, Rp = D.rotations(Xs), plain.rotations(Xp)
+    e_plain_part = ARAPDeformer(sysd).energy(Xs, Rs, target)
+    by_loop = sum(wij * np.sum((Rs[i] - Rs[j]) ** 2) for (i, j), wij in zip(D.IJ, D.wij, strict=True))
+    assert abs(D.energy(Xs, Rs, target) - e_plain_part - 0.25 * 2.0 * D.h**2 * by_loop) <= 1e-9 * abs(by_loop)
+
+    def roughness(Rx):
+        d = (Rx[D.IJ[:, 0]] - Rx[D.IJ[:, 1]]).reshape(-1, 9)
+        return float(np.sum(D.wij * np.einsum("ij,ij->i", d, d)))
+    assert roughness(Rs) < 0.5 * roughness(Rp)  # measured 0.19
+    with pytest.raises(OptionError, match="rotation smoothness"):
+        ARAPDeformer(sysd, smooth_rotations=-1.0)
 
 
 def test_soft_handle_error_decreases_with_omega_and_hard_is_exact(egg):

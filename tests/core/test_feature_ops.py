@@ -66,7 +66,7 @@ def test_restore_cures_the_dent_an_arap_edit_leaves_between_two_lines():
     moved = pos.copy()
     moved[:, 0] += np.sign(moved[:, 0]) * 0.15
     X = deform_to_curves(V, F, position=moved, rest=pos, edges=edges, t=t, curve_of_point=cur,
-                         method="arap", iterations=50).X
+                         method="arap", iterations=50, smooth_rotations=0.0).X  # plain ARAP, as in the paper
     k1, k2 = target_curvatures(V, F)
     flat = (np.abs(V[:, 0]) < 0.15) & (np.abs(V[:, 1]) < 0.6)  # between the lines, 11 h from them
 
