@@ -130,13 +130,17 @@ def _edge_topology(F: np.ndarray, n: int):
     m = len(F)
     he = np.stack([F, np.roll(F, -1, axis=1)], axis=2).reshape(-1, 2)  # (3m, 2), half-edge j of face f
     lo, hi = np.minimum(he[:, 0], he[:, 1]), np.maximum(he[:, 0], he[:, 1])
-    ukey, inv = np.unique(lo * n + hi, return_inverse=True)  # scalar keys: fast 1-D unique
+    key = lo * n + hi  # scalar keys: one 1-D sort
+    order = np.argsort(key, kind="stable")  # half-edges grouped by edge, in face order within one
+    sk = key[order]
+    first = np.r_[True, sk[1:] != sk[:-1]]
+    ukey = sk[first]
+    inv = np.empty(len(key), np.int64)
+    inv[order] = np.cumsum(first) - 1
     E = np.stack([ukey // n, ukey % n], axis=1)
-    inv = inv.ravel()
     face_edges = inv.reshape(m, 3)
-    counts = np.bincount(inv, minlength=len(E))
+    counts = np.diff(np.r_[np.flatnonzero(first), len(sk)])
     edge_faces = -np.ones((len(E), 2), dtype=np.int64)
-    order = np.argsort(inv, kind="stable")
     fid = order // 3
     starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
     ok2 = counts <= 2

@@ -87,9 +87,12 @@ def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_
     m = len(F)
     N, A = face_normals_areas(V, F)
     C = V[F].mean(axis=1)
-    i, j = _face_pairs(F, len(V), mesh.edge_faces if ring == "edge" else None)
-    keep = ~_barrier(mesh, i, j, cut_edges)
-    nbr, valid = _neighbour_table(i[keep], j[keep], m)
+    if ring == "edge":
+        nbr, valid = _edge_neighbour_table(mesh, cut_edges)
+    else:
+        i, j = _face_pairs(F, len(V))
+        keep = ~_barrier(mesh, i, j, cut_edges)
+        nbr, valid = _neighbour_table(i[keep], j[keep], m)
     dc = C[nbr] - C[:, None, :]
     d2 = np.einsum("mkc,mkc->mk", dc, dc)
     sigma_s = float(np.sqrt(d2[valid]).mean()) if valid.any() else 1.0
@@ -112,6 +115,28 @@ def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_
     out = np.empty((m, 3))
     out[order] = np.stack(Nt, axis=1)
     return out
+
+
+def _edge_neighbour_table(mesh: TriMesh, cut_edges: np.ndarray | None) -> tuple[np.ndarray, np.ndarray]:
+    """The faces across each face's edges as ``_neighbour_table`` lays out the edge pairs of
+    ``_face_pairs`` (same slots, same order: the edges where the face is the first of
+    ``edge_faces``, then those where it is the second, each in edge order), built from
+    ``face_edges`` without a sort over all pairs. Boundary, non-manifold and cut edges are no pair."""
+    F, fe, ef = mesh.F, mesh.face_edges, mesh.edge_faces
+    m, k = len(F), len(ef)
+    f = np.arange(m)[:, None]
+    e0, e1 = ef[fe, 0], ef[fe, 1]  # (m, 3) the two faces of each of the face's edges
+    ok = (e0 >= 0) & (e1 >= 0)
+    if cut_edges is not None and cut_edges.any():
+        ok &= ~cut_edges[fe]
+    second = e1 == f
+    other = np.where(second, e0, e1)
+    rank = np.where(ok, second * k + fe, 2 * k + fe)  # valid slots first, in _face_pairs' order
+    srt = np.argsort(rank, axis=1, kind="stable")
+    nbr = np.take_along_axis(np.where(ok, other, f), srt, axis=1)
+    valid = np.take_along_axis(ok, srt, axis=1)
+    width = max(int(valid.sum(axis=1).max(initial=0)), 1)
+    return np.ascontiguousarray(nbr[:, :width]), np.ascontiguousarray(valid[:, :width])
 
 
 THREADS = max(1, min(4, os.cpu_count() or 1))
@@ -142,14 +167,20 @@ def _filter_step(Nt, nbr_all, ws_all, inv, sl):
     return [a / norm for a in acc]
 
 
+def _spread_bits(x: np.ndarray) -> np.ndarray:
+    """10-bit integers (uint32) with two zero bits inserted after every bit (x -> Morton lanes)."""
+    x = (x | (x << np.uint32(16))) & np.uint32(0x030000FF)
+    x = (x | (x << np.uint32(8))) & np.uint32(0x0300F00F)
+    x = (x | (x << np.uint32(4))) & np.uint32(0x030C30C3)
+    return (x | (x << np.uint32(2))) & np.uint32(0x09249249)
+
+
 def _morton_order(P: np.ndarray) -> np.ndarray:
-    """Indices sorting the points P (m, 3) along a Z-order (Morton) curve of 10 bits an axis."""
+    """Indices sorting the points P (m, 3) along a Z-order (Morton) curve of 10 bits an axis
+    (only the memory layout depends on it: any order gives the same filtered normals)."""
     lo, hi = P.min(axis=0), P.max(axis=0)
-    q = ((P - lo) / np.maximum(hi - lo, 1e-300) * 1023).astype(np.uint64)
-    code = np.zeros(len(P), np.uint64)
-    for b in range(10):
-        for a in range(3):
-            code |= ((q[:, a] >> np.uint64(b)) & np.uint64(1)) << np.uint64(3 * b + a)
+    q = ((P - lo) / np.maximum(hi - lo, 1e-300) * 1023).astype(np.uint32)
+    code = _spread_bits(q[:, 0]) | (_spread_bits(q[:, 1]) << np.uint32(1)) | (_spread_bits(q[:, 2]) << np.uint32(2))
     return np.argsort(code, kind="stable")
 
 
