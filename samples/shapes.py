@@ -206,3 +206,45 @@ def rounded_box(n: int, p: float = 6.0, size=(1.0, 1.0, 1.0), *, seed: int = 0):
     r = (np.sum(np.abs(S / a) ** p, axis=1)) ** (-1.0 / p)
     V = S * r[:, None]
     return V, _hull_faces(V)
+
+
+def filleted_box(k: int = 24, half: float = 1.0, radius: float = 0.25):
+    """A box with rounded edges and corners: the points at distance ``radius`` outside the box
+    [-b, b]^3, b = half - radius (flat faces, quarter-cylinder fillets, sphere-octant corners),
+    as a regular grid of k x k quads a face on the cube [-half, half]^3 pushed onto that surface
+    (q = clamp(p, -b, b), x = q + radius (p - q) / |p - q|), each quad split along a diagonal.
+    Returns (V, F); ``filleted_box_distance`` is the exact signed distance."""
+    b = half - radius
+    s = np.linspace(-half, half, k + 1)
+    u, v = np.meshgrid(s, s, indexing="ij")
+    u, v = u.ravel(), v.ravel()
+    one = np.full_like(u, half)
+    faces_pts = []
+    for axis in range(3):  # the six faces, each with outward winding
+        for sign in (1.0, -1.0):
+            P = np.empty((len(u), 3))
+            a1, a2 = (axis + 1) % 3, (axis + 2) % 3
+            P[:, axis], P[:, a1], P[:, a2] = sign * one, u, v * sign
+            faces_pts.append(P)
+    P = np.concatenate(faces_pts)
+    key = np.round(P / (2 * half / k)).astype(np.int64)  # merge the grid points shared by faces
+    _, first, inv = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    inv = inv.ravel()
+    g = (np.arange(k)[:, None] * (k + 1) + np.arange(k)[None, :]).ravel()
+    quads = np.stack([g, g + k + 1, g + k + 2, g + 1], 1)
+    F = np.concatenate([inv[quads + f * len(u)] for f in range(6)])
+    F = np.concatenate([F[:, [0, 1, 2]], F[:, [0, 2, 3]]])
+    Q = P[first]
+    q = np.clip(Q, -b, b)
+    d = Q - q
+    V = q + radius * d / np.linalg.norm(d, axis=1)[:, None]
+    return V, F
+
+
+def filleted_box_distance(P: np.ndarray, half: float = 1.0, radius: float = 0.25) -> np.ndarray:
+    """Unsigned distance of points P to the surface of ``filleted_box`` (points outside the box
+    core and inside alike)."""
+    b = half - radius
+    a = np.abs(P) - b
+    outside = np.linalg.norm(np.maximum(a, 0.0), axis=1) + np.minimum(a.max(axis=1), 0.0)
+    return np.abs(outside - radius)

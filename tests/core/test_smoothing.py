@@ -134,6 +134,29 @@ def test_default_smoothing_recovers_the_sharp_rims_of_a_noisy_cylinder():
     assert e["crease_deg"] < 0.5 * plain["crease_deg"] and e["rms_h"] < plain["rms_h"], (e, plain)
 
 
+@pytest.mark.parametrize("k, radius", [(24, 0.25), (40, 0.15), (60, 0.1)])
+def test_default_smoothing_of_a_noisy_box_with_rounded_edges(k, radius):
+    """A box with filleted edges and corners (regular grid, fillet radius 2.8-4.6 h), sigma
+    0.3 h normal noise, the defaults with the lines extracted from the noisy mesh: the fillet
+    faces' normals within 8 degrees, the flat faces' within 4, RMS to the exact surface
+    <= 0.12 h, volume kept (measured: 5.0-6.0 deg, 2.1-3.3 deg, 0.068-0.079 h)."""
+    from samples.metrics import denoise_errors, noisy
+
+    V, F = shapes.filleted_box(k, radius=radius)
+    assert shapes.filleted_box_distance(V, radius=radius).max() < 1e-12  # the mesh is on the surface
+    Vn, h = noisy(V, F, 0.3)
+    res = extract_feature_lines(Vn, F)
+    _, E, t, cur = stack_lines(res.lines)
+    X = smooth_keeping_lines(Vn, F, idx=E, w=np.stack([1 - t, t], 1), point_line=cur).X
+    flat = (np.abs(V[F]) >= 1 - 1e-9).any(axis=2).all(axis=1)  # all three corners on one box face plane
+    e = denoise_errors(X, V, F, ~flat, h)
+    rms = float(np.sqrt(np.mean(shapes.filleted_box_distance(X, radius=radius) ** 2)) / h)
+    assert e["crease_deg"] <= 8.0 and e["flat_deg"] <= 4.0, e
+    assert rms <= 0.12 and abs(e["volume_pct"]) <= 0.5, (rms, e)
+    noisy_e = denoise_errors(Vn, V, F, ~flat, h)
+    assert e["crease_deg"] < 0.4 * noisy_e["crease_deg"], (e, noisy_e)
+
+
 def test_default_smoothing_of_the_noisy_fandisk(shared_meshes):
     from samples.meshfile import read_mesh
 
