@@ -45,12 +45,26 @@ def _arc_length(P: np.ndarray, closed: bool) -> tuple[np.ndarray, float]:
 
 
 def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[np.ndarray, np.ndarray]:
-    """(distance along the line from every point to its nearest junction, that junction's index)."""
-    d = np.abs(s[:, None] - sj[None, :])
+    """(distance along the line from every point to its nearest junction, that junction's index;
+    of equally near junctions the first). The nearest is the next junction below or above s
+    (or, on a closed line, the first or last: around the loop), found by binary search in the
+    sorted junctions: O(p log j), no (p, j) table."""
+    order = np.argsort(sj, kind="stable")
+    ss = sj[order]
+    group = np.searchsorted(ss, ss, side="left")  # sorted slot -> first slot of its equal values
+    pos = np.searchsorted(ss, s, side="left")
+    last = len(ss) - 1
+    cand = [group[np.maximum(pos - 1, 0)], group[np.minimum(pos, last)]]
+    if closed:
+        cand += [np.zeros_like(pos), np.full_like(pos, group[last])]
+    cand = np.stack(cand)  # (c, p) sorted slots
+    d = np.abs(s[None, :] - ss[cand])
     if closed:
         d = np.minimum(d, total - d)
-    k = np.argmin(d, axis=1)
-    return d[np.arange(len(s)), k], k
+    idx = order[cand]
+    idx = np.where(d == d.min(axis=0), idx, len(sj))  # ties: the smallest junction index
+    k = idx.min(axis=0)
+    return np.abs(s - sj[k]) if not closed else np.minimum(np.abs(s - sj[k]), total - np.abs(s - sj[k])), k
 
 
 def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length):
