@@ -16,7 +16,7 @@ __all__ = ["MODES", "OPTION_NAMES", "add_arguments", "defaults", "from_namespace
 
 #: the options the Extract operator shows, in its order
 OPTION_NAMES = ("mode", "neighbours", "smoothing", "min_strength", "min_sharpness", "min_length",
-                "min_mean_sharpness", "creases", "crease_angle")
+                "min_mean_sharpness", "creases", "crease_angle", "denoise")
 MODES = ("salient", "ridges", "valleys", "both", "all")
 CREASE_CHOICES = {"auto": "auto", "on": True, "off": False}
 
@@ -31,6 +31,7 @@ _HELP = {
     "min_mean_sharpness": "minimum sharpness per scale-free length",
     "creases": "sharp creases as exact lines along mesh edges: auto (CAD-clean meshes only), on, off",
     "crease_angle": "dihedral angle in degrees above which an edge is a crease",
+    "denoise": "trace the lines on a feature-preserving smoothed copy: auto (noisy meshes only), on, off",
 }
 
 
@@ -38,7 +39,8 @@ def defaults() -> dict:
     """Option name -> default, read from ``extract_feature_lines``'s signature (creases as a word)."""
     sig = inspect.signature(extract_feature_lines).parameters
     out = {name: sig[name].default for name in OPTION_NAMES}
-    out["creases"] = {v: k for k, v in CREASE_CHOICES.items()}[out["creases"]]
+    for name in ("creases", "denoise"):
+        out[name] = {v: k for k, v in CREASE_CHOICES.items()}[out[name]]
     return out
 
 
@@ -76,7 +78,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         kw = dict(default=default, help=f"{_HELP[name]} (default: {default})")
         if name == "mode":
             kw["choices"] = MODES
-        elif name == "creases":
+        elif name in ("creases", "denoise"):
             kw["choices"] = tuple(CREASE_CHOICES)
         else:
             kw["type"] = _TYPES.get(name, _non_negative(float))
@@ -91,5 +93,6 @@ def from_namespace(ns: argparse.Namespace) -> dict:
 def to_core(options: dict) -> dict:
     """Keyword arguments for ``extract_feature_lines``."""
     out = dict(options)
-    out["creases"] = CREASE_CHOICES[out["creases"]]
+    for name in ("creases", "denoise"):
+        out[name] = CREASE_CHOICES[out[name]]
     return out

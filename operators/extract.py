@@ -45,6 +45,12 @@ EXTRACT_PROPS = dict(
     ], description="Sharp creases as lines that run exactly along the mesh edges"),
     crease_angle=FloatProperty(name="Crease Angle", default=35.0, min=1.0, max=179.0, subtype="NONE",
                                description="Edges whose faces meet at more than this angle (degrees) are creases"),
+    denoise=EnumProperty(name="Noisy Mesh", default="auto", items=[
+        ("auto", "Auto", "On noisy meshes (scans, noise: rough edges that smoothing removes), trace the lines on a "
+                         "feature-preserving smoothed copy and bind them to the mesh as it is"),
+        ("on", "Smoothed Copy", "Always trace on a smoothed copy"),
+        ("off", "As It Is", "Always trace on the mesh as it is"),
+    ], description="Where the lines are traced on noisy meshes"),
 )
 CREASE_CHOICE = {"auto": "auto", "on": True, "off": False}
 extract_props = with_props(EXTRACT_PROPS)
@@ -73,6 +79,7 @@ class MESH_OT_crestline_extract(BackgroundWork, SceneDefaults, bpy.types.Operato
         sharp = mesh_io.read_sharp_edges(me)
         opts = {k: getattr(self, k) for k in OPTION_NAMES}
         opts["creases"] = CREASE_CHOICE[opts["creases"]]
+        opts["denoise"] = CREASE_CHOICE[opts["denoise"]]
 
         def compute():
             return extract_feature_lines(V, F, sharp_edges=sharp, **opts)
@@ -96,6 +103,12 @@ class MESH_OT_crestline_extract(BackgroundWork, SceneDefaults, bpy.types.Operato
 def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
+    if st.get("denoised"):
+        return _crease_note_of(st, res) + " (traced on a smoothed copy: the mesh is noisy)"
+    return _crease_note_of(st, res)
+
+
+def _crease_note_of(st, res) -> str:
     if st.get("creases"):
         nc = sum(ln.crease for ln in res.lines)
         return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg)" if nc

@@ -1,6 +1,6 @@
 """Measures of a denoised mesh against the clean one (same vertices and faces), for the tests
 and the benchmarks: face-normal angular error in the crease band and elsewhere, RMS distance
-to the clean surface, volume change."""
+to the clean surface, volume change; and how close two sets of feature lines are."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from core.lines.binding import bind_to_surface
 from core.lines.creases import crease_edges
 from core.mesh import face_normals_areas, prepare_mesh
 
-__all__ = ["noisy", "crease_band", "denoise_errors"]
+__all__ = ["noisy", "crease_band", "denoise_errors", "line_precision_recall"]
 
 
 def noisy(V: np.ndarray, F: np.ndarray, sigma_h: float, seed: int = 0) -> tuple[np.ndarray, float]:
@@ -43,3 +43,27 @@ def denoise_errors(X: np.ndarray, V: np.ndarray, F: np.ndarray, band: np.ndarray
     return {"crease_deg": float(ang[band].mean()) if band.any() else float("nan"),
             "flat_deg": float(ang[~band].mean()), "rms_h": float(np.sqrt(np.mean(dist**2)) / h),
             "volume_pct": 100.0 * (_volume(X, F) / _volume(V, F) - 1.0)}
+
+
+def _segments(lines):
+    """Midpoints and lengths of every segment of the lines (records with points, closed)."""
+    P, W = [np.zeros((0, 3))], [np.zeros(0)]
+    for ln in lines:
+        pts = np.vstack([ln.points, ln.points[:1]]) if ln.closed else ln.points
+        P.append(0.5 * (pts[1:] + pts[:-1]))
+        W.append(np.linalg.norm(np.diff(pts, axis=0), axis=1))
+    return np.concatenate(P), np.concatenate(W)
+
+
+def line_precision_recall(reference, found, h: float, within: float = 2.0) -> tuple[float, float]:
+    """(the length of ``found`` within ``within`` h of a ``reference`` line over its length, and
+    the converse): line-length based precision and recall (NaN when either side has no line)."""
+    from scipy.spatial import cKDTree
+
+    Pr, Wr = _segments(reference)
+    Pf, Wf = _segments(found)
+    if not len(Pr) or not len(Pf):
+        return float("nan"), float("nan")
+    precision = Wf[cKDTree(Pr).query(Pf)[0] <= within * h].sum() / Wf.sum()
+    recall = Wr[cKDTree(Pf).query(Pr)[0] <= within * h].sum() / Wr.sum()
+    return float(precision), float(recall)

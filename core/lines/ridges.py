@@ -33,6 +33,7 @@ from ..progress import checkpoint, stage
 from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_edges, crease_lines, dihedral_angles
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
+from .noisy import place_on, smoothed_if_noisy
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 
@@ -238,6 +239,7 @@ def extract_feature_lines(
     crease_angle: float = CREASE_ANGLE,
     sharp_edges: np.ndarray | None = None,
     crease_clearance: float = 2.0,
+    denoise: bool | str = "auto",
     keep_field: bool = False,
 ) -> FeatureLines:
     """Ridges and valleys of a mesh as polylines bound to its edges.
@@ -256,6 +258,10 @@ def extract_feature_lines(
         the caller marks; smooth lines are cut back to ``crease_clearance`` h from them. "auto"
         (default): only on meshes clean enough for it, with the threshold raised on rough ones
         (creases.auto_crease_angle); the choice is in ``settings``.
+    denoise : trace the lines on a feature-preserving smoothed copy and bind them to the input
+        (noisy.py): "auto" (default) when the mesh is noisy (its typical dihedral angle is high
+        and smoothing removes most of it), True always, False never. ``settings`` says what
+        was measured and whether it was done.
 
     Returns
     -------
@@ -270,6 +276,30 @@ def extract_feature_lines(
         raise OptionError(f"creases must be True, False or 'auto', not {creases!r}")
     if not 0.0 < crease_angle < 180.0:
         raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
+    if denoise not in (True, False, "auto"):
+        raise OptionError(f"denoise must be True, False or 'auto', not {denoise!r}")
+    if denoise is not False:
+        with stage(0.0, 0.3):
+            Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True)
+        if Vs is not None:
+            with stage(0.3, 1.0):
+                res = extract_feature_lines(Vs, mesh.F, mode=mode, neighbours=neighbours, smoothing=smoothing,
+                                            min_strength=min_strength, min_sharpness=min_sharpness,
+                                            min_length=min_length, min_mean_sharpness=min_mean_sharpness,
+                                            creases=creases, crease_angle=crease_angle, sharp_edges=sharp_edges,
+                                            crease_clearance=crease_clearance, denoise=False, keep_field=keep_field)
+            place_on(res.lines, mesh.V)
+            res.h = mesh.h
+            res.warnings = list(mesh.warnings) + [
+                f"the mesh is noisy (typical edge angle {noise_info['typical_dihedral_deg']:.0f} deg, "
+                f"{noise_info['smoothed_dihedral_deg']:.0f} after smoothing): the lines were traced on a "
+                "feature-preserving smoothed copy and bound to the mesh as it is"] + [
+                w for w in res.warnings if w not in mesh.warnings]
+            res.settings = {**res.settings, "denoised": True, **{f"noise_{k}": v for k, v in noise_info.items()}}
+            res.timings["total"] = time.perf_counter() - t0
+            return res
+    else:
+        noise_info = {}
     t1 = time.perf_counter()
     checkpoint(0.1)
     # creases first: the jet fits must not reach across them (a fit spanning a crease sees a
@@ -310,7 +340,8 @@ def extract_feature_lines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=warnings,
         timings={"prepare": t1 - t0, "creases": t1c - t1, "neighbours": t1b - t1c, "fit": t2 - t1b,
                  "trace": t3 - t2},
-        n_rejected=rejected, settings={**settings, "smoothing": passes},
+        n_rejected=rejected, settings={**settings, "smoothing": passes, "denoised": False,
+                                       **{f"noise_{k}": v for k, v in noise_info.items()}},
     )
 
 

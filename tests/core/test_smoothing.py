@@ -22,7 +22,7 @@ def noisy_cylinder():
     m = prepare_mesh(V, F)
     rng = np.random.default_rng(0)
     Vn = V + m.vertex_normals() * rng.normal(scale=0.2 * m.h, size=len(V))[:, None]
-    res = extract_feature_lines(Vn, F, neighbours=200, smoothing=30)  # the noise settings
+    res = extract_feature_lines(Vn, F, neighbours=200, smoothing=30, denoise=False)  # the noise settings, as is
     _, idx, t, pl = stack_lines(res.lines)
     w = np.stack([1 - t, t], 1)
     return V, Vn, F, m.h, idx, w, pl, res

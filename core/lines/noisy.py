@@ -1,0 +1,55 @@
+"""Noisy meshes: trace the lines on a feature-preserving smoothed copy, bind them to the input.
+
+Noise shows as roughness that smoothing removes. The typical dihedral angle (75th percentile
+over interior edges, ``creases.crease_noise``) is a few degrees on CAD parts, 10-20 on scans
+and coarse organic models, whatever their smoothing, and 40-56 on the shared meshes with
+sigma = 0.3 h normal noise, which the default smoothing (Auto: the bilateral normal filter or
+the plain Laplacian, core.smoothing) takes back to 2-11. A mesh is noisy when its typical
+angle is above ``NOISY_DIHEDRAL`` and one smoothing divides it by at least ``NOISE_DROP``
+(measured: clean meshes 1.0-1.8, noisy ones 4.6-23).
+
+Lines are then extracted on the smoothed copy. It has the input's topology, so every point's
+binding (edge a-b, t) holds for the input as it is: the points are placed at
+(1 - t) V[a] + t V[b] of the input positions, on its surface.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+
+from ..mesh import TriMesh
+from .creases import crease_noise
+
+__all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "smoothed_if_noisy", "place_on"]
+
+NOISY_DIHEDRAL = 20.0  # degrees: below this typical dihedral angle no mesh is taken for noisy
+NOISE_DROP = 3.0  # ...and above it, one smoothing must divide the typical angle by this much
+
+
+def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False) -> tuple[np.ndarray | None, dict]:
+    """(the smoothed positions, or None when the mesh is not noisy; what was measured).
+
+    ``force`` smooths whatever the measures say (the explicit "on" setting)."""
+    from ..smoothing.ridge_constrained import smooth_keeping_lines  # the smoothing imports lines
+
+    before = crease_noise(mesh)
+    info = {"typical_dihedral_deg": before}
+    if before <= NOISY_DIHEDRAL and not force:
+        return None, info
+    none = np.zeros((0, 2), np.int64)
+    res = smooth_keeping_lines(mesh.V, mesh.F, idx=none, w=np.zeros((0, 2)))
+    after = crease_noise(dataclasses.replace(mesh, V=res.X))
+    info.update(smoothed_dihedral_deg=after, smoothing_method=res.method)
+    if not force and after * NOISE_DROP > before:
+        return None, info
+    return res.X, info
+
+
+def place_on(lines, V: np.ndarray) -> None:
+    """Move the lines' points (in place) to their bindings on the positions V; update lengths."""
+    for ln in lines:  # one record per line
+        ln.points = (1.0 - ln.t)[:, None] * V[ln.edges[:, 0]] + ln.t[:, None] * V[ln.edges[:, 1]]
+        pts = np.vstack([ln.points, ln.points[:1]]) if ln.closed else ln.points
+        ln.length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
