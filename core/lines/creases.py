@@ -131,13 +131,13 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
 
     ``strength`` is sum(theta_e |e|) / h (theta in radians: the crease's integrated turning,
     comparable to a smooth line's integral of |k|); ``sharpness`` the mean dihedral angle in
-    degrees. Returns (lines, (n,) bool crease vertices)."""
+    degrees. Returns (lines, (n,) bool crease vertices, (k,) bool crease edges of ``mesh.E``)."""
     n = mesh.n_vertices
     crease, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
     ids = np.flatnonzero(crease)
     on = np.zeros(n, bool)
     if not len(ids):
-        return [], on
+        return [], on, crease
     E = mesh.E[ids]
     chains, deg = _chains(E, convex[ids], n)
     V, h = mesh.V, mesh.h
@@ -159,7 +159,7 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
         lines.append(FeatureLine(kind="ridge" if convex[ids[rows[0]]] else "valley", points=V[verts].copy(),
                                  edges=pe, t=t, closed=bool(closed), strength=float(np.sum(theta * elen) / h),
                                  sharpness=float(np.degrees(theta).mean()), length=length, crease=True))
-    return lines, on
+    return lines, on, crease
 
 
 def clear_of_creases(lines, V: np.ndarray, crease_vertices: np.ndarray, h: float, clearance: float,

@@ -30,7 +30,7 @@ from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
 from ..progress import checkpoint, stage
-from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_edges, crease_lines, dihedral_angles
+from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
 from .noisy import place_on, smoothed_if_noisy
@@ -311,9 +311,8 @@ def extract_feature_lines(
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
     walls, clines, on = None, [], None
     if settings["creases"]:
-        clines, on = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges, min_length=min_length,
-                                  dihedral=dihedral)
-        crease = crease_edges(mesh, settings["crease_angle"], sharp_edges, dihedral)[0]
+        clines, on, crease = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
+                                          min_length=min_length, dihedral=dihedral)
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()
