@@ -34,6 +34,7 @@ from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_l
 from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
 from .feature_line import KINDS, FeatureLine
 from .noisy import place_on, smoothed_if_noisy
+from .wobble import STRAIGHTEN_PASSES, mean_wobble, smooth_along_edges
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
 
@@ -240,6 +241,7 @@ def extract_feature_lines(
     sharp_edges: np.ndarray | None = None,
     crease_clearance: float = 2.0,
     denoise: bool | str = "auto",
+    straighten: int = STRAIGHTEN_PASSES,
     keep_field: bool = False,
 ) -> FeatureLines:
     """Ridges and valleys of a mesh as polylines bound to its edges.
@@ -262,6 +264,9 @@ def extract_feature_lines(
         (noisy.py): "auto" (default) when the mesh is noisy (its typical dihedral angle is high
         and smoothing removes most of it), True always, False never. ``settings`` says what
         was measured and whether it was done.
+    straighten : passes that smooth every traced line along itself, its points kept on their
+        edges (wobble.py; 0: the raw zero crossings). ``settings["wobble"]`` is the traced lines'
+        length-weighted wobble after them, ``"wobble_traced"`` before.
 
     Returns
     -------
@@ -278,6 +283,8 @@ def extract_feature_lines(
         raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
     if denoise not in (True, False, "auto"):
         raise OptionError(f"denoise must be True, False or 'auto', not {denoise!r}")
+    if not (isinstance(straighten, int | np.integer) and straighten >= 0):
+        raise OptionError(f"straighten must be a whole number of passes >= 0, not {straighten!r}")
     if denoise is not False:
         with stage(0.0, 0.3):
             Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True)
@@ -287,8 +294,13 @@ def extract_feature_lines(
                                             min_strength=min_strength, min_sharpness=min_sharpness,
                                             min_length=min_length, min_mean_sharpness=min_mean_sharpness,
                                             creases=creases, crease_angle=crease_angle, sharp_edges=sharp_edges,
-                                            crease_clearance=crease_clearance, denoise=False, keep_field=keep_field)
+                                            crease_clearance=crease_clearance, denoise=False,
+                                            straighten=straighten, keep_field=keep_field)
             place_on(res.lines, mesh.V)
+            traced = [ln for ln in res.lines if not ln.crease]
+            for ln in traced:  # and straightened on the mesh as it is
+                smooth_along_edges(ln, mesh.V, straighten)
+            res.settings["wobble"] = mean_wobble(traced)
             res.h = mesh.h
             res.warnings = list(mesh.warnings) + [
                 f"the mesh is noisy (typical edge angle {noise_info['typical_dihedral_deg']:.0f} deg, "
@@ -327,6 +339,9 @@ def extract_feature_lines(
     lines, rejected = trace_lines(mesh, fld, mode=mode, min_strength=min_strength,
                                   min_sharpness=min_sharpness, min_length=min_length,
                                   min_mean_sharpness=min_mean_sharpness)
+    wobble_traced = mean_wobble(lines)
+    for ln in lines:  # one pass per line
+        smooth_along_edges(ln, mesh.V, straighten)
     if settings["creases"]:
         wanted = {"ridges": ("ridge",), "valleys": ("valley",)}.get(mode, ("ridge", "valley"))
         lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
@@ -340,6 +355,8 @@ def extract_feature_lines(
         timings={"prepare": t1 - t0, "creases": t1c - t1, "neighbours": t1b - t1c, "fit": t2 - t1b,
                  "trace": t3 - t2},
         n_rejected=rejected, settings={**settings, "smoothing": passes, "denoised": False,
+                                       "wobble_traced": wobble_traced,
+                                       "wobble": mean_wobble([ln for ln in lines if not ln.crease]),
                                        **{f"noise_{k}": v for k, v in noise_info.items()}},
     )
 
