@@ -11,7 +11,9 @@ and the same handle (the left ear, moved by (0, 0, 0.3) x scale):
   modifier (calling it twice aborts bpy 5.0.1, so a fresh modifier is added per case).
 * Crestline: a feature object whose points sit on the same vertices (t = 0 bindings), live
   preview on; first update (factorises) and the median per-update time afterwards, through the
-  live-preview handler (read curves -> solve -> write shape key), Laplacian (cotangent) and ARAP.
+  live-preview handler (read curves -> solve -> write shape key), Laplacian (cotangent) and ARAP;
+  "floor": one bare back-substitution (3 right-hand sides) of the Laplacian update's own cached
+  factor, timed right after each update (median), and the update's ratio to it.
 * ARAP per iteration at ~50k vertices (core, after factorisation), with the backend named.
 
 Times are medians in milliseconds; compare ratios measured in this same process.
@@ -155,8 +157,9 @@ def time_crestline(ob, anchors, handle, E, d, repeats, method):
     P0 = np.empty(len(fo.data.points) * 3, np.float32)
     fo.data.attributes["position"].data.foreach_get("vector", P0)
     P0 = P0.reshape(-1, 3)
-    ts = []
+    ts, floor = [], []
     n0 = live.LIVE_STATS["updates"]
+    rng = np.random.default_rng(0)
     for k in range(repeats + 1):
         P = P0.copy()
         P[sl] += d * (k + 1) / (repeats + 1)
@@ -165,10 +168,16 @@ def time_crestline(ob, anchors, handle, E, d, repeats, method):
         t = time.perf_counter()
         bpy.context.view_layer.update()
         ts.append(time.perf_counter() - t)
+        # the floor, interleaved: one bare back-substitution of the same factor, 3 right-hand sides
+        solver = next(reversed(cache._items.values())).solver
+        B = rng.normal(size=(solver.n, 3))
+        t = time.perf_counter()
+        solver.solve(B)
+        floor.append(time.perf_counter() - t)
     s.live = False
     assert live.LIVE_STATS["updates"] - n0 == repeats + 1, live.LIVE_STATS
     assert cache.misses == 1, "only the first update may factorise"
-    return ts[0], float(np.median(ts[1:]))
+    return ts[0], float(np.median(ts[1:])), float(np.median(floor[1:]))
 
 
 def arap_per_iteration(n=50_000, iterations=10):
@@ -200,7 +209,7 @@ def main() -> int:
     print(f"deform  bpy {bpy.app.version_string}  numpy {np.__version__}  backends {available_backends()}"
           "  (median ms; one process)")
     print(f"{'case':<14}{'nV':>8}  {'LD bind':>9} {'LD eval':>9} {'LD ok':>6}  "
-          f"{'lap 1st':>9} {'lap upd':>9} {'arap 1st':>9} {'arap upd':>9}  {'eval/upd':>8}")
+          f"{'lap 1st':>9} {'lap upd':>9} {'floor':>7} {'upd/fl':>6} {'arap 1st':>9} {'arap upd':>9}  {'eval/upd':>8}")
     for level in map(int, a.levels.split(",")):
         for scale in map(float, a.scales.split(",")):
             bpy.ops.wm.read_homefile(use_empty=True)
@@ -209,13 +218,14 @@ def main() -> int:
             anchors, handle, E = groups(ob, scale)
             bind, ev, ok, _ = time_modifier(ob, anchors, handle, d, a.repeats)
             ob2 = suzanne(level, scale, "Crestline")
-            lap1, lapu = time_crestline(ob2, anchors, handle, E, d, a.repeats, "laplacian_cotan")
+            lap1, lapu, lapf = time_crestline(ob2, anchors, handle, E, d, a.repeats, "laplacian_cotan")
             bpy.data.objects.remove(bpy.data.objects["Crestline Features"])
             if ob2.data.shape_keys:
                 ob2.shape_key_clear()
-            ar1, aru = time_crestline(ob2, anchors, handle, E, d, a.repeats, "arap")
+            ar1, aru, _ = time_crestline(ob2, anchors, handle, E, d, a.repeats, "arap")
             print(f"L{level} x{scale:g}{'':<8}{len(ob.data.vertices):>8}  {bind * 1e3:>9.0f} {ev * 1e3:>9.1f} "
-                  f"{'yes' if ok else 'NO':>6}  {lap1 * 1e3:>9.0f} {lapu * 1e3:>9.1f} {ar1 * 1e3:>9.0f} "
+                  f"{'yes' if ok else 'NO':>6}  {lap1 * 1e3:>9.0f} {lapu * 1e3:>9.1f} {lapf * 1e3:>7.1f} "
+                  f"{lapu / lapf:>6.2f} {ar1 * 1e3:>9.0f} "
                   f"{aru * 1e3:>9.1f}  {ev / lapu:>8.1f}")
     n, fac, per, be = arap_per_iteration()
     print(f"ARAP per iteration at {n} vertices (core, {be}): factorise {fac * 1e3:.0f} ms, "
