@@ -247,6 +247,28 @@ def smoothing_strip(size=(400, 330)) -> str:
             f"{el['flat_deg']:.1f}°, RMS {e['rms_h']:.3f} h against {el['rms_h']:.3f} h")
 
 
+def noisy_lines_strip(size=(400, 330)) -> str:
+    """Noisy fandisk and bumpy cube: lines traced as the mesh is, and with the default (Auto:
+    on a smoothed copy, bound to the noisy mesh)."""
+    from samples.metrics import line_precision_recall
+
+    paths, figures = [], []
+    cases = (("libigl_fandisk.off", (1.0, -1.3, 1.0), 1.3), ("libigl_bumpy-cube.obj", (1, -1, 0.8), 1.2))
+    for name, view, zoom in cases:
+        V, F, faces, h = _mesh(name)
+        Vn, h = noisy(V, F, 0.3)
+        clean = core.extract_feature_lines(V, F)
+        for denoise in (False, "auto"):
+            res = core.extract_feature_lines(Vn, F, denoise=denoise)
+            p, r = line_precision_recall(clean.lines, res.lines, h)
+            figures.append(f"{len(res.lines)} lines, precision {p:.2f}")
+            paths.append(render(OUT / f"_n{len(paths)}.png", Vn, F, res.lines, view=view, zoom=zoom, size=size))
+    stitch(paths, OUT / "noisy_lines.png")
+    return (f"noisy fandisk and bumpy cube (σ = 0.3 h), lines traced as the mesh is / with the default "
+            f"(on a smoothed copy): fandisk {figures[0]} / {figures[1]}, bumpy cube {figures[2]} / {figures[3]} "
+            "(precision: length within 2 h of the clean mesh's lines)")
+
+
 def edits_strip(size=(330, 280)) -> str:
     V, F = shapes.gaussian_bump(8000, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
     res = core.extract_feature_lines(V, F)
@@ -304,7 +326,8 @@ def crease_closeup(size=(700, 525)) -> str:
 
 
 PICTURES = {**{f"lines_{k}": (lambda k=k, **kw: lines_picture(k, **kw)) for k in MODELS},
-            "main_job": main_job_strip, "smoothing": smoothing_strip, "edits": edits_strip,
+            "main_job": main_job_strip, "noisy_lines": noisy_lines_strip, "smoothing": smoothing_strip,
+            "edits": edits_strip,
             "crease_closeup": crease_closeup}
 
 
