@@ -218,8 +218,7 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
     move (in h), and the centres of the folded triangles. The rest mesh's normals and angles may
     be passed in when known."""
     N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
-    N1 = face_normals_areas(X, F)[0]
-    folded = np.einsum("ij,ij->i", N0, N1) < 0
+    folded = _turned_over(N0, X, F)
     if angles:
         a0 = corner_angles(V, F) if rest_angles is None else rest_angles
         a1 = corner_angles(X, F)
@@ -230,6 +229,19 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
             "min_angle_after_deg": after, "max_angle_change_deg": change,
             "max_move_h": float(np.linalg.norm(X - V, axis=1).max() / h),
             "folded_centres": X[F[folded]].mean(axis=1)}
+
+
+def _turned_over(N0: np.ndarray, X: np.ndarray, F: np.ndarray) -> np.ndarray:
+    """(m,) bool: the faces of (X, F) whose normal points against N0 (m, 3). Only the sign of
+    N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are neither normalised nor
+    stacked (structure of arrays; a degenerate face, cross product 0, never counts)."""
+    Xt = np.ascontiguousarray(np.asarray(X, float).T)
+    p0, p1, p2 = (np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3))
+    u, w = p1 - p0, p2 - p0
+    d = N0[:, 0] * (u[1] * w[2] - u[2] * w[1])
+    d += N0[:, 1] * (u[2] * w[0] - u[0] * w[2])
+    d += N0[:, 2] * (u[0] * w[1] - u[1] * w[0])
+    return d < 0
 
 
 def _nearest_curves(P: np.ndarray, position, curve_of_point) -> list[int]:
