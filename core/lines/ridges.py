@@ -286,10 +286,10 @@ def extract_feature_lines(
     if not (isinstance(straighten, int | np.integer) and straighten >= 0):
         raise OptionError(f"straighten must be a whole number of passes >= 0, not {straighten!r}")
     if denoise is not False:
-        with stage(0.0, 0.3):
+        with stage(0.0, 0.1):  # the extraction's own progress starts at 0.1
             Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True)
         if Vs is not None:
-            with stage(0.3, 1.0):
+            with stage(0.1, 1.0):
                 res = extract_feature_lines(Vs, mesh.F, mode=mode, neighbours=neighbours, smoothing=smoothing,
                                             min_strength=min_strength, min_sharpness=min_sharpness,
                                             min_length=min_length, min_mean_sharpness=min_mean_sharpness,

@@ -270,6 +270,9 @@ def smooth_keeping_lines(
             return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations,
                                 "bilateral")
         method = "laplacian"  # organic: the filter would keep the noise (see BENT_MAX)
+        fallback = True
+    else:
+        fallback = False
     L = uniform_laplacian(n, mesh.E)
     line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     if method in ("normal_shrink", "normal_shrink_fixed"):
@@ -304,14 +307,15 @@ def smooth_keeping_lines(
     C = rows_matrix(idx, w, n) if use_lines else None
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
     X = V0
-    for it in range(iterations):
-        checkpoint(it / iterations)
-        rhs = L.T @ (lv[:, None] * (L @ X))
-        if use_lines:
-            rhs = rhs + C.T @ ((om**2)[:, None] * c)
-        if epsilon > 0:
-            rhs = rhs + epsilon**2 * X
-        X = sol.solve(rhs, key=key, x0=X) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+    with stage(0.8 if fallback else 0.0, 1.0):  # after the filter's 0-0.8 when Auto fell back
+        for it in range(iterations):
+            checkpoint(it / iterations)
+            rhs = L.T @ (lv[:, None] * (L @ X))
+            if use_lines:
+                rhs = rhs + C.T @ ((om**2)[:, None] * c)
+            if epsilon > 0:
+                rhs = rhs + epsilon**2 * X
+            X = sol.solve(rhs, key=key, x0=X) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
     loose = ~mesh.referenced()
     if loose.any():  # vertices in no face are not smoothed
         X = X.copy()
