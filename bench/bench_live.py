@@ -27,8 +27,7 @@ import bpy  # noqa: E402
 
 import numpy as np  # noqa: E402
 from devext import enable_checkout_extension  # noqa: E402
-
-from samples import shapes  # noqa: E402
+from scene import two_bumps_object  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -38,13 +37,7 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     addon = enable_checkout_extension()
     live = import_module(addon + ".operators.live")
-    bpy.ops.wm.read_homefile(use_empty=True)
-    V, F = shapes.gaussian_bump(a.vertices, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
-    me = bpy.data.meshes.new("Bumps")
-    me.from_pydata(V.tolist(), [], F.tolist())
-    ob = bpy.data.objects.new("Bumps", me)
-    bpy.context.scene.collection.objects.link(ob)
-    bpy.context.view_layer.objects.active = ob
+    ob = two_bumps_object(a.vertices)
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
     fo = bpy.data.objects["Bumps Features"]
     s = bpy.context.scene.crestline
@@ -65,8 +58,8 @@ def main(argv=None) -> int:
         if i:  # the first edit factorises
             handler.append(live.LIVE_STATS["handler_ms"])
             solve.append(total - live.LIVE_STATS["handler_ms"])
-    print(f"live preview  bpy {bpy.app.version_string}  {len(V)} vertices, {len(fo.data.points)} curve points, "
-          f"{a.edits} edits (median ms)")
+    print(f"live preview  bpy {bpy.app.version_string}  {len(ob.data.vertices)} vertices, "
+          f"{len(fo.data.points)} curve points, {a.edits} edits (median ms)")
     print(f"{'handler (UI thread)':>22} {'deferred solve':>15} {'ratio':>7}")
     h, sv = float(np.median(handler)), float(np.median(solve))
     print(f"{h:22.2f} {sv:15.1f} {h / sv:7.3f}")

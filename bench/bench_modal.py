@@ -30,8 +30,7 @@ import bpy  # noqa: E402
 
 import numpy as np  # noqa: E402
 from devext import enable_checkout_extension  # noqa: E402
-
-from samples import shapes  # noqa: E402
+from scene import two_bumps_object  # noqa: E402
 
 
 def planned(bg, op, **props):
@@ -60,13 +59,7 @@ def main(argv=None) -> int:
     ap.add_argument("--vertices", type=int, default=100_000)
     a = ap.parse_args(argv)
     bg = import_module(enable_checkout_extension() + ".operators.background")
-    bpy.ops.wm.read_homefile(use_empty=True)
-    V, F = shapes.gaussian_bump(a.vertices, 0.3, 0.18, 1.6, centres=((-0.7, 0), (0.7, 0)))
-    me = bpy.data.meshes.new("Bumps")
-    me.from_pydata(V.tolist(), [], F.tolist())
-    ob = bpy.data.objects.new("Bumps", me)
-    bpy.context.scene.collection.objects.link(ob)
-    bpy.context.view_layer.objects.active = ob
+    ob = two_bumps_object(a.vertices)
 
     def move_lines():
         cv = bpy.data.objects["Bumps Features"].data
@@ -76,7 +69,7 @@ def main(argv=None) -> int:
         P[: len(P) // 4, 2] += 0.05
         cv.attributes["position"].data.foreach_set("vector", P.ravel())
 
-    print(f"{len(V)} vertices\n")
+    print(f"{len(ob.data.vertices)} vertices\n")
     print("| operator | EXEC s | on the thread s | UI gap max ms | UI gap p95 ms | Esc at half-way stops in ms |")
     print("|---|---|---|---|---|---|")
     for name, op in (("Extract", bpy.ops.mesh.crestline_extract), ("Deform (ARAP)", bpy.ops.mesh.crestline_deform),
