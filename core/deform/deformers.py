@@ -273,7 +273,9 @@ class ARAPDeformer(_Base):
         return 0.5 * b
 
     def _rhs(self, R: np.ndarray) -> np.ndarray:
-        bU = self._rhs_full(R)[self.U]
+        b = self._rhs_full(R)
+        self._b_of = (R, b)  # the energy of this step reuses it
+        bU = b[self.U]
         if len(self.K):
             bU = bU - self.LUK @ self.VK
         return bU
@@ -282,7 +284,9 @@ class ARAPDeformer(_Base):
         """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the rotation smoothness and
         the soft constraint term)."""
         Xc = X - self.s.V.mean(axis=0)
-        e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * self._rhs_full(R))) + self.c0
+        cached = getattr(self, "_b_of", None)
+        b = cached[1] if cached is not None and cached[0] is R else self._rhs_full(R)
+        e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * b)) + self.c0
         if self.beta > 0:
             dR = (R[self.IJ[:, 0]] - R[self.IJ[:, 1]]).reshape(-1, 9)
             e += 0.25 * self.beta * self.h**2 * float(np.sum(self.wij * np.einsum("ij,ij->i", dR, dR)))
