@@ -104,7 +104,7 @@ def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
     if st.get("denoised"):
-        return _crease_note_of(st, res) + " (traced on a smoothed copy: the mesh is noisy)"
+        return _crease_note_of(st, res) + " (traced on a smoothed copy)"
     return _crease_note_of(st, res)
 
 

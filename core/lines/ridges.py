@@ -302,10 +302,13 @@ def extract_feature_lines(
                 smooth_along_edges(ln, mesh.V, straighten)
             res.settings["wobble"] = mean_wobble(traced)
             res.h = mesh.h
-            res.warnings = list(mesh.warnings) + [
-                f"the mesh is noisy (typical edge angle {noise_info['typical_dihedral_deg']:.0f} deg, "
-                f"{noise_info['smoothed_dihedral_deg']:.0f} after smoothing): the lines were traced on a "
-                "feature-preserving smoothed copy and bound to the mesh as it is"] + [
+            angles = (f"typical edge angle {noise_info['typical_dihedral_deg']:.0f} deg, "
+                      f"{noise_info['smoothed_dihedral_deg']:.0f} after smoothing")
+            said = (f"the lines were traced on a feature-preserving smoothed copy ({angles}) and bound to the "
+                    "mesh as it is" if denoise is True else
+                    f"the mesh is noisy ({angles}): the lines were traced on a feature-preserving smoothed "
+                    "copy and bound to the mesh as it is")
+            res.warnings = list(mesh.warnings) + [said] + [
                 w for w in res.warnings if w not in mesh.warnings]
             res.settings = {**res.settings, "denoised": True, **{f"noise_{k}": v for k, v in noise_info.items()}}
             res.timings["total"] = time.perf_counter() - t0

@@ -120,3 +120,19 @@ def test_delete_in_edit_mode_then_save_and_reload_keeps_attributes_consistent(eg
     assert len(fo.data.points) == n_points - removed
     assert len(curve_attr(fo.data, "crest_kind", dtype=np.int8)) == n_curves - 1
     assert_attributes_match_points(ob, fo)
+
+
+@pytest.mark.parametrize("choice", ["auto", "off", "on"])
+def test_noisy_mesh_choice_is_reported(choice, capsys):
+    """A noisy ellipsoid: Auto traces on a smoothed copy and says so; As It Is does not; the
+    points sit on the noisy mesh either way."""
+    from samples.metrics import noisy
+
+    V, F = shapes.ellipsoid(3000)
+    Vn, _ = noisy(V, F, 0.3)
+    ob = mesh_object("Noisy", Vn, F)
+    assert bpy.ops.mesh.crestline_extract(denoise=choice) == {"FINISHED"}
+    out = capsys.readouterr().out
+    assert ("smoothed copy" in out) == (choice != "off"), out
+    assert ("the mesh is noisy" in out) == (choice == "auto"), out  # "on" says what it did, not why
+    assert_attributes_match_points(ob, bpy.data.objects["Noisy Features"])
