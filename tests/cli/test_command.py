@@ -31,7 +31,7 @@ def test_defaults_are_the_cores():
     assert set(d) == set(options.OPTION_NAMES)
     for name, value in d.items():
         want = sig[name].default
-        assert (options.CREASE_CHOICES[value] if name == "creases" else value) == want
+        assert (options.CREASE_CHOICES[value] if name in ("creases", "denoise") else value) == want
 
 
 def test_extract_writes_the_cores_lines(tmp_path):
@@ -59,12 +59,13 @@ def test_options_reach_the_core_and_the_file(tmp_path):
     (p,) = write_meshes(tmp_path, 1)
     V, F = load_mesh(p)
     r = run("extract", p, "--out", tmp_path / "o", "--mode", "all", "--min-length", "2", "--creases", "off",
-            "--neighbours", "60")
+            "--neighbours", "60", "--denoise", "on")
     assert r.returncode == 0, r.stderr
     doc = json.loads((tmp_path / "o" / f"{p.stem}.lines.json").read_text())
     assert doc["options"]["mode"] == "all" and doc["options"]["neighbours"] == 60
+    assert doc["options"]["denoise"] == "on" and doc["settings"]["denoised"] is True
     assert doc["settings"]["creases"] is False
-    assert doc["lines"] == records(V, F, mode="all", min_length=2.0, creases=False, neighbours=60)
+    assert doc["lines"] == records(V, F, mode="all", min_length=2.0, creases=False, neighbours=60, denoise=True)
     assert doc["lines"] != records(V, F)
 
 
@@ -72,6 +73,7 @@ def test_options_reach_the_core_and_the_file(tmp_path):
     (("--neighbours", "10"), "between 24 and 400"),
     (("--crease-angle", "190"), "between 1 and 179"),
     (("--mode", "spiky"), "invalid choice"),
+    (("--denoise", "maybe"), "invalid choice"),
     (("--min-length", "-1"), "must be >= 0"),
 ])
 def test_bad_options_are_refused(tmp_path, args, message):
