@@ -285,9 +285,11 @@ def extract_feature_lines(
         raise OptionError(f"denoise must be True, False or 'auto', not {denoise!r}")
     if not (isinstance(straighten, int | np.integer) and straighten >= 0):
         raise OptionError(f"straighten must be a whole number of passes >= 0, not {straighten!r}")
+    t_dn = time.perf_counter()
     if denoise is not False:
         with stage(0.0, 0.1):  # the extraction's own progress starts at 0.1
             Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True)
+        t_dn = time.perf_counter() - t_dn
         if Vs is not None:
             with stage(0.1, 1.0):
                 res = extract_feature_lines(Vs, mesh.F, mode=mode, neighbours=neighbours, smoothing=smoothing,
@@ -311,10 +313,10 @@ def extract_feature_lines(
             res.warnings = list(mesh.warnings) + [said] + [
                 w for w in res.warnings if w not in mesh.warnings]
             res.settings = {**res.settings, "denoised": True, **{f"noise_{k}": v for k, v in noise_info.items()}}
-            res.timings["total"] = time.perf_counter() - t0
+            res.timings = {"noise_check": t_dn, **res.timings}
             return res
     else:
-        noise_info = {}
+        noise_info, t_dn = {}, 0.0
     t1 = time.perf_counter()
     checkpoint(0.1)
     # creases first: the jet fits must not reach across them (a fit spanning a crease sees a
@@ -355,8 +357,8 @@ def extract_feature_lines(
         warnings.append(f"{mesh.n_unreferenced} vertices belong to no face: ignored")
     return FeatureLines(
         lines=lines, h=mesh.h, curvature=fld if keep_field else None, warnings=warnings,
-        timings={"prepare": t1 - t0, "creases": t1c - t1, "neighbours": t1b - t1c, "fit": t2 - t1b,
-                 "trace": t3 - t2},
+        timings={"noise_check": t_dn, "prepare": t1 - t0 - t_dn, "creases": t1c - t1, "neighbours": t1b - t1c,
+                 "fit": t2 - t1b, "trace": t3 - t2},
         n_rejected=rejected, settings={**settings, "smoothing": passes, "denoised": False,
                                        "wobble_traced": wobble_traced,
                                        "wobble": mean_wobble([ln for ln in lines if not ln.crease]),
