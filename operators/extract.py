@@ -103,19 +103,14 @@ class MESH_OT_crestline_extract(BackgroundWork, SceneDefaults, bpy.types.Operato
 def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
-    if st.get("denoised"):
-        return _crease_note_of(st, res) + " (traced on a smoothed copy)"
-    return _crease_note_of(st, res)
-
-
-def _crease_note_of(st, res) -> str:
+    copy = " (traced on a smoothed copy)" if st.get("denoised") else ""
     if st.get("creases"):
         nc = sum(ln.crease for ln in res.lines)
         return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg)" if nc
-                else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)")
+                else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)") + copy
     if "typical_dihedral_deg" in st:
-        return f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)"
-    return "no crease lines"
+        return f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)" + copy
+    return "no crease lines" + copy
 
 
 classes = (MESH_OT_crestline_extract,)

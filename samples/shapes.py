@@ -213,7 +213,7 @@ def filleted_box(k: int = 24, half: float = 1.0, radius: float = 0.25):
     [-b, b]^3, b = half - radius (flat faces, quarter-cylinder fillets, sphere-octant corners),
     as a regular grid of k x k quads a face on the cube [-half, half]^3 pushed onto that surface
     (q = clamp(p, -b, b), x = q + radius (p - q) / |p - q|), each quad split along a diagonal.
-    Returns (V, F); ``filleted_box_distance`` is the exact signed distance."""
+    Returns (V, F); ``filleted_box_distance`` is the exact distance to that surface."""
     b = half - radius
     s = np.linspace(-half, half, k + 1)
     u, v = np.meshgrid(s, s, indexing="ij")

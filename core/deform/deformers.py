@@ -214,6 +214,7 @@ class ARAPDeformer(_Base):
         self.W = W
         self.beta = float(smooth_rotations)
         self._R: np.ndarray | None = None  # the last local step's rotations (SR-ARAP's neighbours)
+        self._b_of: tuple[np.ndarray, np.ndarray] | None = None  # (R, b(R)) of the last global step
         self.ev = np.take(V, i, axis=0) - np.take(V, j, axis=0)
         # Per rest-edge-vector component b, with c_ij = w_ij (v_i - v_j)_b over directed pairs:
         #   S_i[:, b] = sum_j c_ij (x_i - x_j)          -> S[:, :, b] = M_b @ X
@@ -284,8 +285,7 @@ class ARAPDeformer(_Base):
         """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the rotation smoothness and
         the soft constraint term)."""
         Xc = X - self.s.V.mean(axis=0)
-        cached = getattr(self, "_b_of", None)
-        b = cached[1] if cached is not None and cached[0] is R else self._rhs_full(R)
+        b = self._b_of[1] if self._b_of is not None and self._b_of[0] is R else self._rhs_full(R)
         e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * b)) + self.c0
         if self.beta > 0:
             dR = (R[self.IJ[:, 0]] - R[self.IJ[:, 1]]).reshape(-1, 9)

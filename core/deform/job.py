@@ -15,7 +15,7 @@ from ..errors import CrestlineError, NoLinesError, OptionError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache
 from ..linalg.solvers import array_key
 from ..lines.binding import edge_keys
-from ..mesh import corner_angles, face_normals_areas
+from ..mesh import corner_angles, face_cross_products, face_normals_areas
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
@@ -233,15 +233,10 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
 
 def _turned_over(N0: np.ndarray, X: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(m,) bool: the faces of (X, F) whose normal points against N0 (m, 3). Only the sign of
-    N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are neither normalised nor
-    stacked (structure of arrays; a degenerate face, cross product 0, never counts)."""
-    Xt = np.ascontiguousarray(np.asarray(X, float).T)
-    p0, p1, p2 = (np.take(Xt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3))
-    u, w = p1 - p0, p2 - p0
-    d = N0[:, 0] * (u[1] * w[2] - u[2] * w[1])
-    d += N0[:, 1] * (u[2] * w[0] - u[0] * w[2])
-    d += N0[:, 2] * (u[0] * w[1] - u[1] * w[0])
-    return d < 0
+    N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are not normalised (a
+    degenerate face, cross product 0, never counts)."""
+    cx, cy, cz = face_cross_products(X, F)
+    return N0[:, 0] * cx + N0[:, 1] * cy + N0[:, 2] * cz < 0
 
 
 def _nearest_curves(P: np.ndarray, position, curve_of_point) -> list[int]:

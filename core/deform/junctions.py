@@ -61,10 +61,10 @@ def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[n
     d = np.abs(s[None, :] - ss[cand])
     if closed:
         d = np.minimum(d, total - d)
-    idx = order[cand]
-    idx = np.where(d == d.min(axis=0), idx, len(sj))  # ties: the smallest junction index
-    k = idx.min(axis=0)
-    return np.abs(s - sj[k]) if not closed else np.minimum(np.abs(s - sj[k]), total - np.abs(s - sj[k])), k
+    idx = np.where(d == d.min(axis=0), order[cand], len(sj))  # ties: the smallest junction index
+    pick = np.argmin(idx, axis=0)
+    cols = np.arange(len(s))
+    return d[pick, cols], idx[pick, cols]
 
 
 def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length):

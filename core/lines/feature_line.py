@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["KINDS", "FeatureLine"]
+__all__ = ["KINDS", "FeatureLine", "polyline_length"]
 
 #: line kinds; the index is the ``crest_kind`` attribute value
 KINDS = ("ridge", "valley", "max_hyperbolic", "min_hyperbolic")
@@ -30,3 +30,9 @@ class FeatureLine:
     @property
     def kind_index(self) -> int:
         return KINDS.index(self.kind)
+
+
+def polyline_length(P: np.ndarray, closed: bool) -> float:
+    """Length of the polyline P (p, 3), closing segment included when ``closed``."""
+    pts = np.vstack([P, P[:1]]) if closed else P
+    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..mesh import TriMesh
 from .creases import crease_noise
+from .feature_line import polyline_length
 
 __all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "smoothed_if_noisy", "place_on"]
 
@@ -51,5 +52,4 @@ def place_on(lines, V: np.ndarray) -> None:
     """Move the lines' points (in place) to their bindings on the positions V; update lengths."""
     for ln in lines:  # one record per line
         ln.points = (1.0 - ln.t)[:, None] * V[ln.edges[:, 0]] + ln.t[:, None] * V[ln.edges[:, 1]]
-        pts = np.vstack([ln.points, ln.points[:1]]) if ln.closed else ln.points
-        ln.length = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+        ln.length = polyline_length(ln.points, ln.closed)

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .feature_line import polyline_length
+
 __all__ = ["STRAIGHTEN_PASSES", "mean_wobble", "smooth_along_edges", "wobble"]
 
 STRAIGHTEN_PASSES = 4
@@ -46,11 +48,6 @@ def _tangents(P: np.ndarray, closed: bool) -> np.ndarray:
     return d / np.maximum(np.linalg.norm(d, axis=1), 1e-300)[:, None]
 
 
-def _length(P: np.ndarray, closed: bool) -> float:
-    pts = np.vstack([P, P[:1]]) if closed else P
-    return float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
-
-
 def wobble(P: np.ndarray, closed: bool, passes: int = 4) -> float:
     """Length of the polyline P over the length of P smoothed ``passes`` times with plain
     steps of 0.5 (free in space: a yardstick, not the straightening), >= 1 in practice."""
@@ -59,7 +56,7 @@ def wobble(P: np.ndarray, closed: bool, passes: int = 4) -> float:
     Q = P
     for _ in range(passes):
         Q = _smoothed(Q, closed)
-    return _length(P, closed) / max(_length(Q, closed), 1e-300)
+    return polyline_length(P, closed) / max(polyline_length(Q, closed), 1e-300)
 
 
 def smooth_along_edges(line, V: np.ndarray, passes: int = STRAIGHTEN_PASSES) -> None:
@@ -82,7 +79,7 @@ def smooth_along_edges(line, V: np.ndarray, passes: int = STRAIGHTEN_PASSES) -> 
         t = np.where(ok, np.clip(tt, 0.0, 1.0), t)
         P = (1.0 - t)[:, None] * A + t[:, None] * B  # the binding's own formula
     line.t, line.points = t, P
-    line.length = _length(P, line.closed)
+    line.length = polyline_length(P, line.closed)
 
 
 def mean_wobble(lines) -> float:

@@ -11,6 +11,7 @@ jet fits (``neighbours``).
 from .elements import (
     chain_edges,
     corner_angles,
+    face_cross_products,
     face_edges,
     face_normals_areas,
     grow_rings,
@@ -21,5 +22,6 @@ from .elements import (
 )
 from .prepare import TriMesh, prepare_mesh, triangulate_polygons
 
-__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "corner_angles", "face_normals_areas", "face_edges",
+__all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "corner_angles", "face_cross_products",
+           "face_normals_areas", "face_edges",
            "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]

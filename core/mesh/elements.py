@@ -12,8 +12,17 @@ import scipy.sparse as sp
 
 from ..errors import CrestlineError
 
-__all__ = ["corner_angles", "face_normals_areas", "face_edges", "chain_edges", "vertices_of", "interior_vertices",
-           "submesh", "grow_rings", "vertex_adjacency"]
+__all__ = ["corner_angles", "face_cross_products", "face_normals_areas", "face_edges", "chain_edges", "vertices_of",
+           "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
+
+
+def face_cross_products(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The three components (each (m,)) of (x1 - x0) x (x2 - x0) per face: twice the area times
+    the unit normal. Structure of arrays: the same products and sums as ``np.cross``."""
+    Vt = np.ascontiguousarray(np.asarray(V, float).T)
+    p0, p1, p2 = (np.take(Vt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3))
+    u, w = p1 - p0, p2 - p0
+    return u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]
 
 
 def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -21,10 +30,7 @@ def face_normals_areas(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nda
 
     Structure of arrays: the same products and sums as ``np.cross`` and ``np.linalg.norm`` (bit
     for bit), 2.5x faster at 60k faces."""
-    Vt = np.ascontiguousarray(np.asarray(V, float).T)
-    p0, p1, p2 = (np.take(Vt, np.ascontiguousarray(F[:, k]), axis=1) for k in range(3))
-    u, w = p1 - p0, p2 - p0
-    c = np.stack([u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]], axis=1)
+    c = np.stack(face_cross_products(V, F), axis=1)
     dbl = np.sqrt(c[:, 0] * c[:, 0] + c[:, 1] * c[:, 1] + c[:, 2] * c[:, 2])
     with np.errstate(invalid="ignore", divide="ignore"):
         N = c / dbl[:, None]
