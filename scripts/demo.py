@@ -31,7 +31,11 @@ from samples import shapes  # noqa: E402
 def sample_object(name: str = "Sample") -> bpy.types.Object:
     """Triaxial ellipsoid (1, 0.7, 0.5), 20k irregular vertices, randomly rotated."""
     V, F = shapes.ellipsoid(20000)
-    V = V @ shapes.random_rotation(7).T
+    return mesh_object(name, V @ shapes.random_rotation(7).T, F)
+
+
+def mesh_object(name: str, V: np.ndarray, F: np.ndarray) -> bpy.types.Object:
+    """A new mesh object (V, F) in the scene, made the active object."""
     me = bpy.data.meshes.new(name)
     me.from_pydata(V.tolist(), [], F.tolist())
     ob = bpy.data.objects.new(name, me)
