@@ -43,8 +43,8 @@ def as_vertices(V, name: str = "vertices", *, allow_empty: bool = False) -> np.n
         raise InputError(f"{name}: expected an (n, 3) array of positions, got shape {A.shape}")
     if len(A) == 0 and not allow_empty:
         raise EmptyInputError(f"{name}: the mesh has no vertices")
-    bad = ~np.isfinite(A).all(axis=1)
-    if bad.any():
+    bad = None if np.isfinite(A).all() else ~np.isfinite(A).all(axis=1)  # the per-row test only to report
+    if bad is not None:
         raise NonFiniteError(f"{name}: {int(bad.sum())} of {len(A)} vertices have non-finite (NaN or inf) "
                              f"coordinates (indices {_where(bad)}); fix or delete them before running Crestline")
     return np.ascontiguousarray(A)
@@ -121,8 +121,8 @@ def as_points(P, name: str, rows: int | None = None, *, width: int = 3) -> np.nd
         A = A.reshape(-1)
     if rows is not None and len(A) != rows:
         raise InputError(f"{name}: expected {rows} rows (one per point), got {len(A)}")
-    bad = ~np.isfinite(A).all(axis=1) if A.ndim == 2 else ~np.isfinite(A)
-    if bad.any():
+    if not np.isfinite(A).all():  # the per-row test only to report
+        bad = ~np.isfinite(A).all(axis=1) if A.ndim == 2 else ~np.isfinite(A)
         raise NonFiniteError(f"{name}: {int(bad.sum())} of {len(A)} entries are NaN or inf "
                              f"(rows {_where(bad)})")
     return A

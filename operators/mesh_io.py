@@ -83,17 +83,37 @@ def read_vertices(me: bpy.types.Mesh) -> np.ndarray:
     return co.reshape(-1, 3).astype(np.float64)
 
 
+_POLY_SIZES: dict[int, tuple[tuple, np.ndarray]] = {}  # mesh pointer -> (layout signature, corner counts)
+
+
 def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Corner vertices (L,) and corner counts (P,) of every polygon."""
+    """Corner vertices (L,) and corner counts (P,) of every polygon.
+
+    The corner counts come from ``polygons.loop_start``, which Blender has no bulk reader for
+    (1.2 ms at 31k quads, the live preview reads them on every edit); they are reused while the
+    mesh's counts and the CRCs of its corner vertices and its edges are unchanged (another split
+    of the same corners into as many polygons would need other edges, or degenerate polygons)."""
     nl = len(me.loops)
     lv = _attr_array(me.attributes, ".corner_vert", nl, 1, np.int32, "value")
     if lv is None:  # older or future layouts: the (slower) loop API
         lv = np.empty(nl, dtype=np.int32)
         me.loops.foreach_get("vertex_index", lv)
-    start = np.empty(len(me.polygons), dtype=np.int32)
-    me.polygons.foreach_get("loop_start", start)
-    tot = np.diff(np.append(start, nl))
-    return lv.astype(np.int64), tot.astype(np.int64)
+    ev = _attr_array(me.attributes, ".edge_verts", len(me.edges), 2, np.int32, "value")
+    sig = None if ev is None else (len(me.vertices), len(me.polygons), nl, len(me.edges),
+                                   zlib.crc32(lv.tobytes()), zlib.crc32(ev.tobytes()))
+    got = _POLY_SIZES.get(me.as_pointer())
+    if sig is not None and got is not None and got[0] == sig:
+        tot = got[1]
+    else:
+        start = np.empty(len(me.polygons), dtype=np.int32)
+        me.polygons.foreach_get("loop_start", start)
+        tot = np.diff(np.append(start, nl)).astype(np.int64)
+        if sig is not None:
+            if len(_POLY_SIZES) >= 8:
+                _POLY_SIZES.clear()
+            tot.flags.writeable = False
+            _POLY_SIZES[me.as_pointer()] = (sig, tot)
+    return lv.astype(np.int64), tot
 
 
 def read_sharp_edges(me: bpy.types.Mesh) -> np.ndarray | None:

@@ -18,6 +18,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..errors import CrestlineError
+from ..linalg.cache import SameInputs
 from ..lines.binding import bind_to_surface, edge_rows, valid_bindings
 from ..validation import as_indices, as_points
 from .junctions import JUNCTION_LENGTH, junction_displacements
@@ -85,21 +86,27 @@ def constraints_from_curves(
         raise CrestlineError(f"{bad} curve points reference vertices the mesh does not have (it has {n}): the mesh "
                              "was edited after extraction; run Extract Feature Lines again")
     warnings: list[str] = []
-    bound = valid_bindings(V, F, edges, t, rest, h=h, mesh_keys=mesh_keys)
+    rows = _ROWS.get((V, F, edges, t, rest, float(h), mesh_keys), lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
     moved = np.linalg.norm(position - rest, axis=1) > moved_tol * h
-    idx = np.zeros((p, 3), np.int64)
-    w = np.zeros((p, 3))
-    ei, ew = edge_rows(edges[bound], t[bound])
-    idx[bound, :2], w[bound, :2] = ei, ew
-    idx[bound, 2] = ei[:, 0]
+    idx, w = rows.idx.copy(), rows.w.copy()
     # a bound point asks its surface point to move by its own displacement: target =
     # C V + (position - rest). Equal to ``position`` when rest == C V, and immune to the float32
     # rounding of stored rest positions and t (a pure translation stays exact).
     targets = position.copy()
-    targets[bound] = ew[:, :1] * V[ei[:, 0]] + ew[:, 1:] * V[ei[:, 1]] + (position[bound] - rest[bound])
-    nproj = int((~bound).sum())
+    on = rows.on_surface
+    targets[on] = rows.surface[on] + (position[on] - rest[on])
+    nproj = int((~rows.bound).sum())
     if nproj:
-        _project_unbound(V, F, position, rest, ~bound, h, idx, w, targets, moved, warnings)
+        dist = rows.rest_distance
+        far = rows.far
+        if len(far):  # drawn points pull the surface to where they are
+            _, fp, bp, dp = bind_to_surface(V, F, position[far])
+            idx[far], w[far] = fp, bp
+            targets[far] = position[far]
+            moved[far] = True
+            dist = np.concatenate([dist, dp])
+        warnings.append(f"{nproj} curve points had no valid mesh binding (drawn, subdivided or edited in Edit Mode) "
+                        f"and were projected onto the surface (farthest {dist.max() / h:.1f} h away)")
     n_follow = 0
     if junction_length > 0 and p:
         jn = junction_displacements(rest, position, idx, w, moved, curve_of_point, closed, h, length=junction_length)
@@ -126,26 +133,48 @@ def constraints_from_curves(
     keep &= touches_free
     return CurveConstraints(idx=idx[keep], w=w[keep], targets=targets[keep], moved=moved[keep],
                             fixed=np.nonzero(fixed)[0], n_projected=nproj, n_moved=int(moved.sum()),
-                            projected=~bound, n_follow=n_follow, warnings=warnings)
+                            projected=~rows.bound, n_follow=n_follow, warnings=warnings)
 
 
-def _project_unbound(V, F, position, rest, unbound, h, idx, w, targets, moved, warnings) -> None:
-    """Bind the ``unbound`` points to the triangles they project onto (in place): from the rest
-    position when it lies on the surface, else from the current position (then they pull the
-    surface to themselves and count as moved)."""
-    ui = np.flatnonzero(unbound)
-    _, fr, br, dr = bind_to_surface(V, F, rest[ui])
-    on = np.isfinite(dr) & (dr <= REST_ON_SURFACE * h)
-    idx[ui[on]], w[ui[on]] = fr[on], br[on]
-    S = np.einsum("ij,ijk->ik", br[on], V[fr[on]])
-    targets[ui[on]] = S + (position[ui[on]] - rest[ui[on]])
-    far = ui[~on]
-    dist = dr[on]
-    if len(far):
-        _, fp, bp, dp = bind_to_surface(V, F, position[far])
-        idx[far], w[far] = fp, bp
-        targets[far] = position[far]
-        moved[far] = True  # drawn points pull the surface to where they are
-        dist = np.concatenate([dist, dp])
-    warnings.append(f"{len(ui)} curve points had no valid mesh binding (drawn, subdivided or edited in Edit Mode) "
-                    f"and were projected onto the surface (farthest {dist.max() / h:.1f} h away)")
+@dataclass
+class _BindingRows:
+    """What the constraints take from the bindings and the rest surface alone (no positions)."""
+
+    bound: np.ndarray  # (p,) bool: trusted binding (binding.valid_bindings)
+    idx: np.ndarray  # (p, 3) rows: edge (a, b, a) for bound points, the projected triangle for the others
+    w: np.ndarray  # (p, 3) their weights (0 for the far points, set per call)
+    on_surface: np.ndarray  # (p,) bool: target = surface + (position - rest)
+    surface: np.ndarray  # (p, 3) C V of those rows
+    far: np.ndarray  # (f,) unbound points whose rest is off the surface: projected from their position
+    rest_distance: np.ndarray  # (u - f,) how far the unbound, on-surface rests were from it
+
+
+_ROWS = SameInputs()  # the last bindings' rows: the live preview repeats them on every edit
+
+
+def _binding_rows(V, F, edges, t, rest, h, mesh_keys) -> _BindingRows:
+    """Rows of the bound points, and of the unbound points projected onto the rest surface from
+    their rest position when that lies on it (within ``REST_ON_SURFACE`` h)."""
+    p = len(rest)
+    bound = valid_bindings(V, F, edges, t, rest, h=h, mesh_keys=mesh_keys)
+    idx = np.zeros((p, 3), np.int64)
+    w = np.zeros((p, 3))
+    ei, ew = edge_rows(edges[bound], t[bound])
+    idx[bound, :2], w[bound, :2] = ei, ew
+    idx[bound, 2] = ei[:, 0]
+    surface = np.zeros((p, 3))
+    surface[bound] = ew[:, :1] * V[ei[:, 0]] + ew[:, 1:] * V[ei[:, 1]]
+    on_surface = bound.copy()
+    ui = np.flatnonzero(~bound)
+    far, dist = np.zeros(0, np.int64), np.zeros(0)
+    if len(ui):
+        _, fr, br, dr = bind_to_surface(V, F, rest[ui])
+        on = np.isfinite(dr) & (dr <= REST_ON_SURFACE * h)
+        idx[ui[on]], w[ui[on]] = fr[on], br[on]
+        surface[ui[on]] = np.einsum("ij,ijk->ik", br[on], V[fr[on]])
+        on_surface[ui[on]] = True
+        far, dist = ui[~on], dr[on]
+    out = _BindingRows(bound, idx, w, on_surface, surface, far, dist)
+    for a in (out.bound, out.idx, out.w, out.on_surface, out.surface, out.far, out.rest_distance):
+        a.flags.writeable = False  # shared between calls
+    return out

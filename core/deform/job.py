@@ -12,10 +12,10 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import CrestlineError, NoLinesError, OptionError
-from ..linalg.cache import DEFAULT_CACHE, FactorCache
+from ..linalg.cache import DEFAULT_CACHE, FactorCache, SameInputs
 from ..linalg.solvers import array_key
 from ..lines.binding import edge_keys
-from ..mesh import corner_angles, face_cross_products, face_normals_areas
+from ..mesh import corner_angles, face_normal_dots, face_normals_areas
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
@@ -42,6 +42,9 @@ class _RestMesh:
 
 
 _REST_CACHE: dict[str, _RestMesh] = {}
+# the last content hashes (the live preview asks for the same ones on every edit; comparing is cheaper)
+_MESH_KEY, _SYSTEM_KEY = SameInputs(), SameInputs()
+_POINT_TREE = SameInputs()  # search tree of the last curve points that fold-overs were named by
 
 
 def _rest_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> _RestMesh:
@@ -147,7 +150,7 @@ def deform_to_curves(
     cache = DEFAULT_CACHE if cache is None else cache
     V = as_vertices(V)
     F_in = as_triangles(F, len(V))
-    mesh_key = array_key(topology or F_in, V)
+    mesh_key = _MESH_KEY.get((topology or F_in, V), lambda: array_key(topology or F_in, V))
     rest_mesh = _rest_mesh(mesh_key, V, F_in)
     sm, h = rest_mesh.sm, rest_mesh.h
     F, loose, warnings = sm.F, sm.loose, list(sm.warnings)
@@ -175,7 +178,9 @@ def deform_to_curves(
                              "or widen the region of interest")
     if len(cc.idx) == 0 and len(cc.fixed) == 0:
         raise CrestlineError("nothing constrains the mesh: no bound curve points and no anchors")
-    key = array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed, smooth_rotations if method == "arap" else 0)
+    sr = smooth_rotations if method == "arap" else 0
+    key = _SYSTEM_KEY.get((mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed, sr),
+                          lambda: array_key(mesh_key, method, omega, hard, cc.idx, cc.w, cc.fixed, sr))
     built = []
 
     def build():
@@ -198,7 +203,8 @@ def deform_to_curves(
     quality = deformation_quality(V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles,
                                   angles=angle_report)
     if quality["foldovers"]:
-        where = _nearest_curves(quality["folded_centres"], position, curve_of_point)
+        # named by the rest shape (the points' rest positions, whose search tree the live preview keeps)
+        where = _nearest_curves(V[F[quality["folded_faces"]]].mean(axis=1), rest, curve_of_point)
         warnings.append(f"{quality['foldovers']} triangles folded over (near curve{'s' if len(where) > 1 else ''} "
                         f"{', '.join(map(str, where))}); lower the move, use ARAP, free unmoved lines or set a "
                         "region of interest")
@@ -227,25 +233,31 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
         before = after = change = float("nan")
     return {"foldovers": int(folded.sum()), "min_angle_before_deg": before,
             "min_angle_after_deg": after, "max_angle_change_deg": change,
-            "max_move_h": float(np.linalg.norm(X - V, axis=1).max() / h),
-            "folded_centres": X[F[folded]].mean(axis=1)}
+            "max_move_h": _largest_move(X, V) / h,
+            "folded_centres": X[F[folded]].mean(axis=1), "folded_faces": np.flatnonzero(folded)}
+
+
+def _largest_move(X: np.ndarray, V: np.ndarray) -> float:
+    """max_v |X_v - V_v| (the squares summed as np.linalg.norm sums them; sqrt of the largest)."""
+    D = X - V
+    return float(np.sqrt(np.max(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1] + D[:, 2] * D[:, 2], initial=0.0)))
 
 
 def _turned_over(N0: np.ndarray, X: np.ndarray, F: np.ndarray) -> np.ndarray:
     """(m,) bool: the faces of (X, F) whose normal points against N0 (m, 3). Only the sign of
     N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are not normalised (a
     degenerate face, cross product 0, never counts)."""
-    cx, cy, cz = face_cross_products(X, F)
-    return N0[:, 0] * cx + N0[:, 1] * cy + N0[:, 2] * cz < 0
+    return face_normal_dots(X, F, N0) < 0
 
 
 def _nearest_curves(P: np.ndarray, position, curve_of_point) -> list[int]:
-    """The curves whose points are nearest to the points P (at most three, most frequent first)."""
+    """The curves whose ``position`` are nearest to the points P (at most three, most frequent first)."""
     from scipy.spatial import cKDTree
 
     pos = np.asarray(position, float).reshape(-1, 3)
     if not len(pos) or not len(P):
         return []
-    cur = np.asarray(curve_of_point, np.int64)[cKDTree(pos).query(P)[1]]
+    tree = _POINT_TREE.get((pos,), lambda: cKDTree(pos))
+    cur = np.asarray(curve_of_point, np.int64)[tree.query(P)[1]]
     ids, counts = np.unique(cur, return_counts=True)
     return ids[np.argsort(-counts)][:3].tolist()

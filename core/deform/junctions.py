@@ -21,12 +21,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial import cKDTree
 
+from ..linalg.cache import SameInputs
+
 __all__ = ["JUNCTION_RADIUS", "JUNCTION_LENGTH", "Junctions", "junction_displacements"]
 
 JUNCTION_RADIUS = 3.0  # h: an unmoved point this close to a moved one is at a junction (measured on the
 #: shared fandisk: at 1.5 h the smooth fillet lines 2.4-3.3 h beside a moved crease stay anchored and the
 #: cotangent Laplacian folds 10 triangles between them; at 3 h neither method folds)
 JUNCTION_LENGTH = 6.0  # h: the unmoved line bends back to its place over this arc length
+_NEAR = SameInputs()  # the nearest moved point of every point, while the moved set is the same (live preview)
 
 
 @dataclass
@@ -83,14 +86,22 @@ def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length):
     return offset
 
 
+def _row_vertices(idx: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(vertex, row) of every non-zero entry of the constraint rows."""
+    used = w != 0
+    return idx[used], np.repeat(np.arange(len(idx)), used.sum(axis=1))
+
+
+_ROW_VERTICES = SameInputs()
+
+
 def _vertex_conflicts(idx, w, moved, disp, offset, h):
     """Anchor rows that share a vertex with a row asking for a larger, different displacement:
     (p,) bool, and the displacement each should take (that of the vertex's largest row)."""
     p = len(idx)
     want = np.where(moved[:, None], disp, offset)
     size = np.linalg.norm(want, axis=1)
-    used = w != 0
-    rv, rr = idx[used], np.repeat(np.arange(p), used.sum(axis=1))
+    rv, rr = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
     order = np.argsort(size[rr], kind="stable")
     best = np.full(int(idx.max()) + 1, -1, np.int64)
     best[rv[order]] = rr[order]  # the largest displacement asked of every vertex
@@ -119,7 +130,8 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     hi = np.flatnonzero(moved)
     curves = np.asarray(curve_of_point, np.int64)
     anchor = ~moved
-    near_d, near_k = cKDTree(rest[hi]).query(rest, distance_upper_bound=radius * h)
+    near_d, near_k = _NEAR.get((rest, moved, float(radius * h)),
+                               lambda: cKDTree(rest[hi]).query(rest, distance_upper_bound=radius * h))
     is_j = anchor & np.isfinite(near_d)
     src = np.zeros((p, 3))
     src[is_j] = disp[hi[near_k[is_j]]]

@@ -12,6 +12,7 @@ from .elements import (
     chain_edges,
     corner_angles,
     face_cross_products,
+    face_normal_dots,
     face_edges,
     face_normals_areas,
     grow_rings,
@@ -23,5 +24,5 @@ from .elements import (
 from .prepare import TriMesh, prepare_mesh, triangulate_polygons
 
 __all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "corner_angles", "face_cross_products",
-           "face_normals_areas", "face_edges",
+           "face_normal_dots", "face_normals_areas", "face_edges",
            "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
