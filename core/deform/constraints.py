@@ -86,7 +86,8 @@ def constraints_from_curves(
         raise CrestlineError(f"{bad} curve points reference vertices the mesh does not have (it has {n}): the mesh "
                              "was edited after extraction; run Extract Feature Lines again")
     warnings: list[str] = []
-    rows = _ROWS.get((V, F, edges, t, rest, float(h), mesh_keys), lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
+    rows = _ROWS.get((V, F, edges, t, rest, float(h), mesh_keys),
+                     lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
     moved = np.linalg.norm(position - rest, axis=1) > moved_tol * h
     idx, w = rows.idx.copy(), rows.w.copy()
     # a bound point asks its surface point to move by its own displacement: target =

@@ -12,8 +12,8 @@ import scipy.sparse as sp
 
 from ..errors import CrestlineError
 
-__all__ = ["corner_angles", "face_cross_products", "face_normal_dots", "face_normals_areas", "face_edges", "chain_edges", "vertices_of",
-           "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
+__all__ = ["corner_angles", "face_cross_products", "face_normal_dots", "face_normals_areas", "face_edges",
+           "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
 
 
 CHUNK = 4096  # faces per block of elementwise work: its temporaries (32 KB a row) are reused from
