@@ -17,8 +17,8 @@ Cazals & Pouget, "Topology driven algorithms for ridge extraction on meshes", 20
     P1 = d2k1/dd1^2 = c0 - 3 k1^3 + 3 b1^2 / (k1 - k2)
     P2 = d2k2/dd2^2 = c4 - 3 k2^3 - 3 b2^2 / (k1 - k2)
 
-All fits are batched over vertices: one (15 x 15) normal-equation solve per vertex in one
-``numpy.linalg.solve`` call per chunk; no Python loop over vertices.
+All fits are batched over vertices: one (15 x 15) normal-equation solve per vertex, every
+vertex of a chunk at once (``_spd_solve``); no Python loop over vertices.
 """
 
 from __future__ import annotations
@@ -32,6 +32,7 @@ import scipy.sparse as sp
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods
+from ..parallel import blocks, map_blocks
 from ..progress import checkpoint
 
 __all__ = ["CurvatureField", "principal_curvatures", "curvature_field", "smooth_extremality"]
@@ -90,17 +91,28 @@ def _monomials(degree: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _spd_solve(G: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Solve the SPD systems G[i] x[i] = b[i] for a stack (n, c, c): batched Cholesky, then
-    forward and back substitution vectorised over the stack (c steps, not n)."""
-    L = np.linalg.cholesky(G)
-    c = G.shape[1]
-    y = np.empty_like(b)
+    """Solve the SPD systems G[i] x[i] = b[i] for a stack (n, c, c): Cholesky and both
+    substitutions column by column over a (c, c, n) copy, each step one vector operation over the
+    whole stack (c steps, not n; LAPACK per 15 x 15 matrix costs more in calls than in flops)."""
+    A = np.ascontiguousarray(G.transpose(1, 2, 0))  # (c, c, n): A[i, j] is entry (i, j) of every matrix
+    c = A.shape[0]
+    L = np.zeros_like(A)
+    for j in range(c):
+        d = A[j, j] - np.einsum("kn,kn->n", L[j, :j], L[j, :j]) if j else A[j, j]
+        L[j, j] = np.sqrt(d)
+        if j + 1 < c:
+            col = A[j + 1:, j] - np.einsum("ikn,kn->in", L[j + 1:, :j], L[j, :j]) if j else A[j + 1:, j]
+            L[j + 1:, j] = col / L[j, j]
+    y = np.ascontiguousarray(b.T)  # (c, n)
     for i in range(c):
-        y[:, i] = (b[:, i] - np.einsum("nj,nj->n", L[:, i, :i], y[:, :i])) / L[:, i, i]
-    x = np.empty_like(b)
+        if i:
+            y[i] -= np.einsum("kn,kn->n", L[i, :i], y[:i])
+        y[i] /= L[i, i]
     for i in range(c - 1, -1, -1):
-        x[:, i] = (y[:, i] - np.einsum("nj,nj->n", L[:, i + 1:, i], x[:, i + 1:])) / L[:, i, i]
-    return x
+        if i < c - 1:
+            y[i] -= np.einsum("kn,kn->n", L[i + 1:, i], y[i + 1:])
+        y[i] /= L[i, i]
+    return np.ascontiguousarray(y.T)
 
 
 def _fit_jets(
@@ -146,7 +158,7 @@ def _fit_jets(
     G[~ok] = np.eye(nc)
     rhs[~ok] = 0.0
     tr = np.trace(G, axis1=1, axis2=2)
-    G += (1e-12 * tr)[:, None, None] * np.eye(nc)
+    G.reshape(len(G), -1)[:, :: nc + 1] += (1e-12 * tr)[:, None]  # + 1e-12 tr(G) I, on the diagonal only
     c = _spd_solve(G, rhs)
     c *= s[:, None] ** (1 - (ma + mb))[None, :]
     full = np.zeros((len(c), len(_MONO)))
@@ -223,9 +235,7 @@ def curvature_field(
         out[k] = np.full((n, 3), np.nan)
     ok_all = np.zeros(n, dtype=bool)
     ref = mesh.referenced()
-    for s0 in range(0, n, chunk):
-        checkpoint(s0 / n)
-        sl = slice(s0, min(n, s0 + chunk))
+    def fit(sl: slice) -> tuple[dict, np.ndarray, np.ndarray]:
         Q = np.take(V, idx[sl], axis=0) - V[sl, None, :]
         w = -Nv[sl]
         good = np.linalg.norm(w, axis=1) > 0.5
@@ -238,11 +248,15 @@ def curvature_field(
         w2 /= np.linalg.norm(w2, axis=1, keepdims=True)
         fr2 = _tangent_frames(w2)
         c2, ok2 = _fit_jets(Q, valid[sl], fr2)
-        q = _monge(c2, fr2)
+        return _monge(c2, fr2), -w2, ok & ok2 & good & ref[sl]
+
+    slices = blocks(n, chunk)
+    for sl, (q, normal, ok) in zip(slices, map_blocks(fit, slices), strict=True):  # blocks on THREADS threads
+        checkpoint(sl.start / n)
         for k, val in q.items():
             out[k][sl] = val
-        out["N"][sl] = -w2
-        ok_all[sl] = ok & ok2 & good & ref[sl]
+        out["N"][sl] = normal
+        ok_all[sl] = ok
     for k in out:
         out[k][~ok_all] = np.nan
     return CurvatureField(valid=ok_all, **out)

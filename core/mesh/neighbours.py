@@ -5,6 +5,8 @@ from __future__ import annotations
 import numpy as np
 import scipy.sparse as sp
 
+from ..parallel import blocks, map_blocks
+
 __all__ = ["ring_neighbourhoods"]
 
 
@@ -72,7 +74,8 @@ def ring_neighbourhoods(
         R.data[:] = True
     idx = np.empty((n, k), dtype=np.int64)
     valid = np.empty((n, k), dtype=bool)
-    for s0 in range(0, n, chunk):  # row blocks keep the padded tables cache-sized
-        s1 = min(n, s0 + chunk)
-        idx[s0:s1], valid[s0:s1] = _nearest_in_rows(V, R, s0, s1, k)
+    slices = blocks(n, chunk)  # row blocks keep the padded tables cache-sized, on THREADS threads
+    for sl, (i, v) in zip(slices, map_blocks(lambda sl: _nearest_in_rows(V, R, sl.start, sl.stop, k), slices),
+                          strict=True):
+        idx[sl], valid[sl] = i, v
     return idx, valid
