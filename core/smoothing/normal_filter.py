@@ -20,7 +20,6 @@ fraction of a percent). Each iteration is a few sparse products over the face-pa
 
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
@@ -28,6 +27,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..mesh import TriMesh, face_normals_areas
+from ..parallel import THREADS
 from ..progress import checkpoint, stage
 
 __all__ = ["SIGMA_R", "BENT_MAX", "bent_fraction", "filter_normals", "follow_normals", "denoise"]
@@ -137,9 +137,6 @@ def _edge_neighbour_table(mesh: TriMesh, cut_edges: np.ndarray | None) -> tuple[
     valid = np.take_along_axis(ok, srt, axis=1)
     width = max(int(valid.sum(axis=1).max(initial=0)), 1)
     return np.ascontiguousarray(nbr[:, :width]), np.ascontiguousarray(valid[:, :width])
-
-
-THREADS = max(1, min(4, os.cpu_count() or 1))
 
 
 def _chunks(m: int, k: int) -> list[slice]:
