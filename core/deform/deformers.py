@@ -233,16 +233,20 @@ class ARAPDeformer(_Base):
         self._q: np.ndarray | None = None  # quaternions of the last rotations (warm starts)
         self.energies: list[float] = []
 
-    def rigid_guess(self, targets: np.ndarray) -> np.ndarray:
-        """Cold start: the rest shape moved by the best rigid fit (Kabsch) of the constraint
-        points to their targets; exact when the edit is itself rigid, the identity for a
-        local edit whose anchors hold still. Skipped when vertices are pinned."""
+    def rigid_guess(self, targets: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Cold start: (X, R) the rest shape moved by the best rigid fit R (Kabsch) of the
+        constraint points to their targets; exact when the edit is itself rigid, the identity for
+        a local edit whose anchors hold still (and when vertices are pinned).
+
+        R is also every vertex's exact first local step from X: x_i - x_j = R v_ij makes
+        S_i = R sum_j w_ij v_ij v_ij^T = R C_i with C_i symmetric PSD (w_ij >= 0), and
+        tr(Q^T R C_i) <= tr(C_i) for every rotation Q, so R maximises it."""
         if len(self.K) or len(targets) < 3:
-            return self.s.V
+            return self.s.V, np.eye(3)
         P = self.C @ self.s.V
         pc, qc = P.mean(0), targets.mean(0)
         R = closest_rotations(((targets - qc).T @ (P - pc))[None])[0]
-        return (self.s.V - pc) @ R.T + qc
+        return (self.s.V - pc) @ R.T + qc, R
 
     def covariances(self, X: np.ndarray) -> np.ndarray:
         """S_i = sum_j w_ij (x_i - x_j)(v_i - v_j)^T (n, 3, 3): three sparse products."""
@@ -287,9 +291,9 @@ class ARAPDeformer(_Base):
         Xc = X - self.s.V.mean(axis=0)
         b = self._b_of[1] if self._b_of is not None and self._b_of[0] is R else self._rhs_full(R)
         e = 0.5 * float(np.sum(Xc * (self.L @ Xc))) - float(np.sum(Xc * b)) + self.c0
-        if self.beta > 0:
-            dR = (R[self.IJ[:, 0]] - R[self.IJ[:, 1]]).reshape(-1, 9)
-            e += 0.25 * self.beta * self.h**2 * float(np.sum(self.wij * np.einsum("ij,ij->i", dR, dR)))
+        if self.beta > 0:  # sum_e w_e |R_i - R_j|^2 = sum of R . (L R) over the nine entries (L = D - W)
+            R9 = R.reshape(self.n, 9)
+            e += 0.25 * self.beta * self.h**2 * float(np.sum(R9 * (self.L @ R9)))
         if self.hard:
             return e
         return e + 0.5 * self.w2 * float(np.sum((self.C @ X - targets) ** 2))
@@ -302,17 +306,22 @@ class ARAPDeformer(_Base):
         targets = np.asarray(targets, float)
         if not warm:
             self._R = self._q = None  # a cold start carries nothing of earlier solves
+        R_start = None
         if X0 is not None:
             X = X0
         elif warm and self.last is not None:
             X = self.last
         else:
-            X = self.rigid_guess(targets)
+            X, R_start = self.rigid_guess(targets)
         self.energies = []
         prev = None
         for it in range(max(1, iterations)):
             checkpoint(it / max(1, iterations))
-            R = self.rotations(X, warm=it > 0 or (warm and self._q is not None))
+            if it == 0 and R_start is not None:  # the first local step is known (rigid_guess)
+                R = self._R = np.broadcast_to(R_start, (self.n, 3, 3)).copy()
+                self._q = np.broadcast_to(rotations_to_quaternions(R_start[None]), (self.n, 4)).copy()
+            else:
+                R = self.rotations(X, warm=it > 0 or (warm and self._q is not None))
             X = self._assemble(self._solve_with(self._rhs(R), targets, tol=1e-12, max_iter=200))
             if record or tol > 0:
                 e = self.energy(X, self.rotations(X, warm=True), targets) if record else self.energy(X, R, targets)
