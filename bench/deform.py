@@ -14,7 +14,9 @@ and the same handle (the left ear, moved by (0, 0, 0.3) x scale):
   live-preview handler (read curves -> solve -> write shape key), Laplacian (cotangent) and ARAP;
   "floor": one bare back-substitution (3 right-hand sides) of the Laplacian update's own cached
   factor, timed right after each update (median), and the update's ratio to it.
-* ARAP per iteration at ~50k vertices (core, after factorisation), with the backend named.
+* ARAP per iteration at ~50k vertices (core, after factorisation, warm), with the backend named,
+  against the floor of a Laplacian update of the same mesh and constraints and against ARAP's own
+  back-substitution (both with 3 right-hand sides, interleaved with the iterations).
 
 Times are medians in milliseconds; compare ratios measured in this same process.
 """
@@ -39,7 +41,7 @@ import bpy  # noqa: E402
 import numpy as np  # noqa: E402
 from devext import enable_checkout_extension  # noqa: E402
 
-from core.deform.deformers import ARAPDeformer, DeformSystem  # noqa: E402
+from core.deform.deformers import ARAPDeformer, DeformSystem, LaplacianDeformer  # noqa: E402
 from core.linalg.solvers import available_backends  # noqa: E402
 from samples import shapes  # noqa: E402
 
@@ -180,7 +182,21 @@ def time_crestline(ob, anchors, handle, E, d, repeats, method):
     return ts[0], float(np.median(ts[1:])), float(np.median(floor[1:]))
 
 
-def arap_per_iteration(n=50_000, iterations=10):
+def _bare_solve(solver, repeats: int = 7) -> float:
+    """Median time of one back-substitution of ``solver`` with 3 random right-hand sides."""
+    rng = np.random.default_rng(0)
+    ts = []
+    for _ in range(repeats):
+        B = rng.normal(size=(solver.n, 3))
+        t = time.perf_counter()
+        solver.solve(B)
+        ts.append(time.perf_counter() - t)
+    return float(np.median(ts))
+
+
+def arap_per_iteration(n=50_000, iterations=10, repeats=5):
+    """(n, factorise s, s per warm iteration, backend, the Laplacian update's floor and ARAP's own
+    back-substitution on the same mesh and constraints), iterations and floors interleaved."""
     V, F = shapes.ellipsoid(n)
     anchors = np.nonzero(V[:, 0] < -0.6)[0]
     handle = np.nonzero(V[:, 0] > 0.8)[0]
@@ -191,11 +207,16 @@ def arap_per_iteration(n=50_000, iterations=10):
     t = time.perf_counter()
     D = ARAPDeformer(DeformSystem(V, F, idx, w, np.zeros(0, int), 100.0))
     fac = time.perf_counter() - t
+    lap = LaplacianDeformer(DeformSystem(V, F, idx, w, np.zeros(0, int), 100.0), weights="cotan")
     D.solve(target, iterations=1, tol=0)
-    t = time.perf_counter()
-    D.solve(target, iterations=iterations, tol=0, warm=True)
-    per = (time.perf_counter() - t) / iterations
-    return len(V), fac, per, D.backend
+    per, floor, own = [], [], []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        D.solve(target, iterations=iterations, tol=0, warm=True)
+        per.append((time.perf_counter() - t) / iterations)
+        floor.append(_bare_solve(lap.solver, 3))
+        own.append(_bare_solve(D.solver, 3))
+    return len(V), fac, float(np.median(per)), D.backend, float(np.median(floor)), float(np.median(own))
 
 
 def main() -> int:
@@ -227,9 +248,10 @@ def main() -> int:
                   f"{'yes' if ok else 'NO':>6}  {lap1 * 1e3:>9.0f} {lapu * 1e3:>9.1f} {lapf * 1e3:>7.1f} "
                   f"{lapu / lapf:>6.2f} {ar1 * 1e3:>9.0f} "
                   f"{aru * 1e3:>9.1f}  {ev / lapu:>8.1f}")
-    n, fac, per, be = arap_per_iteration()
-    print(f"ARAP per iteration at {n} vertices (core, {be}): factorise {fac * 1e3:.0f} ms, "
-          f"{per * 1e3:.1f} ms per iteration")
+    n, fac, per, be, floor, own = arap_per_iteration()
+    print(f"ARAP per iteration at {n} vertices (core, {be}, warm): factorise {fac * 1e3:.0f} ms, "
+          f"{per * 1e3:.1f} ms per iteration; the Laplacian update's floor (3 right-hand sides) {floor * 1e3:.1f} ms "
+          f"(ratio {per / floor:.2f}), ARAP's own back-substitution {own * 1e3:.1f} ms (ratio {per / own:.2f})")
     return 0
 
 
