@@ -61,6 +61,7 @@ def prepare(mesh_obj, feat_obj, opts, *, require_moved: bool = True, anchor_cach
         roi_regions=opts.get("roi_regions", False), closed=feature_io.curve_cyclic(feat_obj.data),
         junction_length=opts.get("junction_length", 6.0), topology=topo, require_moved=require_moved,
         angle_report=opts.get("angle_report", True), smooth_rotations=opts.get("smooth_rotations", SMOOTH_ROTATIONS),
+        preview=opts.get("preview", False),
     )
     return V, F, kw
 

@@ -127,6 +127,7 @@ def deform_to_curves(
     junction_length: float = JUNCTION_LENGTH,
     angle_report: bool = True,
     smooth_rotations: float = SMOOTH_ROTATIONS,
+    preview: bool = False,
 ) -> DeformResult:
     """Deform (V, F) so that the bound curve points reach ``position``.
 
@@ -136,6 +137,11 @@ def deform_to_curves(
     ``smooth_rotations`` (ARAP only) weighs SR-ARAP's rotation smoothness (deformers.py; 0: plain
     ARAP). ``angle_report`` False leaves the corner-angle figures of ``quality`` out (NaN): the live
     preview shows fold-overs only, and the angles are a third of a Laplacian update's time.
+    ``preview`` (ARAP only): continue the cached solve of the same system from its last shape and
+    rotations for ``iterations`` iterations, with no energy-based stop and no ``quality`` (empty):
+    the live preview while a curve is dragged (Sorkine & Alexa 2007, §4: interactive rates by iterating as the handles
+    move). Such a result depends on the earlier edits; the live preview solves cold once the
+    dragging stops.
 
     Raises CrestlineError when no point moved (``require_moved``), when nothing constrains
     the mesh, or when a hard solve cannot meet contradicting constraints.
@@ -191,7 +197,10 @@ def deform_to_curves(
         return LaplacianDeformer(sysd, weights=method.split("_")[1], hard=hard, backend=backend)
 
     deformer = cache.get(key, build)
-    if method == "arap":
+    if method == "arap" and preview:
+        X = deformer.solve(cc.targets, iterations=iterations, tol=0.0, warm=True)
+        its = iterations
+    elif method == "arap":
         # a cold start (rigid fit, then exact rotations) unless X0 is given: the result depends on
         # the curves and the options only, never on earlier edits (Sorkine & Alexa 2007, §4)
         X = deformer.solve(cc.targets, iterations=iterations, X0=X0, warm=False)
@@ -200,9 +209,10 @@ def deform_to_curves(
         X = deformer.solve(cc.targets)
         its = 1
     err = deformer.constraint_error(X, cc.targets)
-    quality = deformation_quality(V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles,
-                                  angles=angle_report)
-    if quality["foldovers"]:
+    # a preview step is not the result: its fold-overs are counted once the solve settles
+    quality = {} if preview and method == "arap" else deformation_quality(
+        V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles, angles=angle_report)
+    if quality.get("foldovers"):
         # named by the rest shape (the points' rest positions, whose search tree the live preview keeps)
         where = _nearest_curves(V[F[quality["folded_faces"]]].mean(axis=1), rest, curve_of_point)
         warnings.append(f"{quality['foldovers']} triangles folded over (near curve{'s' if len(where) > 1 else ''} "

@@ -126,6 +126,44 @@ def test_live_preview_three_edits_one_factorisation(bumps, addon):
     assert ok and re.search(r"\d+ ms, fold-overs \d+, handle error", text), text
 
 
+def test_live_arap_previews_while_dragging_then_settles_to_the_full_solve(bumps, addon, monkeypatch):
+    """The interactive timer's path, driven by hand (headless Blender runs no timers): edits get
+    one warm ARAP iteration each, and once the dragging stops the full cold solve replaces them,
+    the same shape the headless (immediate) live solve writes."""
+    ob, fo = bumps
+    live = importlib.import_module(addon + ".operators.live")
+    scene = bpy.context.scene
+    scene.crestline.method = "arap"
+    bpy.context.view_layer.objects.active = fo
+    scene.crestline.live = True
+    move_ring(fo, 0.1)
+    bpy.context.view_layer.update()  # headless: solved in full at once
+    full = key_co(ob).copy()
+    set_positions(fo.data, curve_attr(fo.data, "crest_rest", 3))  # back to rest, then drag again
+    bpy.context.view_layer.update()
+    monkeypatch.setattr(live, "_interactive", lambda: True)  # as in the UI: the timer solves
+    monkeypatch.setattr(live, "_schedule", lambda: None)  # this test is the timer
+    stats0 = dict(live.LIVE_STATS)
+    gaps = []
+    for _ in range(4):  # a drag in four edits, each followed by one timer tick
+        move_ring(fo, 0.1 / 4)
+        bpy.context.view_layer.update()  # the handler queues the edit
+        assert live._timer() is not None  # previewed; the settle solve is still due
+        ok, text = live.status_text(fo)
+        assert ok and text.startswith("preview"), text
+        gaps.append(np.abs(key_co(ob) - full).max())
+    assert live.LIVE_STATS["previews"] - stats0["previews"] == 4
+    assert live.LIVE_STATS["solves"] == stats0["solves"]
+    assert gaps[-1] > 1e-6  # one iteration per edit is not the converged shape ...
+    monkeypatch.setattr(live, "SETTLE", 0.0)  # ... until the dragging stops
+    assert live._timer() is None  # settled: nothing left to do
+    assert live.LIVE_STATS["solves"] - stats0["solves"] == 1
+    ok, text = live.status_text(fo)
+    assert ok and not text.startswith("preview"), text
+    assert np.abs(key_co(ob) - full).max() <= 1e-6  # the cold full solve: independent of the drag
+    scene.crestline.live = False
+
+
 def test_live_preview_error_shows_in_the_status_and_switches_live_off(bumps, addon):
     ob, fo = bumps
     live = importlib.import_module(addon + ".operators.live")
