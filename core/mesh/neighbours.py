@@ -17,13 +17,13 @@ def _nearest_in_rows(V: np.ndarray, R: sp.csr_matrix, s0: int, s1: int, k: int):
     counts = np.diff(ptr)
     nr = s1 - s0
     lmax = int(counts.max())
-    rows = np.repeat(np.arange(nr), counts)
-    pos = np.arange(ind.size) - np.repeat(ptr[:-1] - ptr[0], counts)
+    # slot of every candidate in the padded (nr, lmax) tables, as flat indices (one 1-D scatter)
+    flat = np.arange(ind.size) + np.repeat(np.arange(nr) * lmax - (ptr[:-1] - ptr[0]), counts)
     cand = np.zeros((nr, lmax), dtype=np.int64)
-    cand[rows, pos] = ind
-    diff = np.take(V, ind, axis=0) - np.take(V, rows + s0, axis=0)
+    cand.ravel()[flat] = ind
+    diff = np.take(V, ind, axis=0) - np.repeat(V[s0:s1], counts, axis=0)
     d2 = np.full((nr, lmax), np.inf)
-    d2[rows, pos] = np.einsum("ij,ij->i", diff, diff)
+    d2.ravel()[flat] = np.einsum("ij,ij->i", diff, diff)
     kk = min(k, lmax)
     if lmax > kk:
         part = np.argpartition(d2, kk - 1, axis=1)[:, :kk]
