@@ -149,6 +149,8 @@ class _Base:
         return x
 
     def _assemble(self, xU: np.ndarray) -> np.ndarray:
+        if not len(self.K):  # nothing pinned: the unknowns are every vertex, in order
+            return xU
         X = self.s.V.copy()
         X[self.U] = xU
         return X
@@ -280,9 +282,7 @@ class ARAPDeformer(_Base):
     def _rhs(self, R: np.ndarray) -> np.ndarray:
         b = self._rhs_full(R)
         self._b_of = (R, b)  # the energy of this step reuses it
-        bU = b[self.U]
-        if len(self.K):
-            bU = bU - self.LUK @ self.VK
+        bU = b[self.U] - self.LUK @ self.VK if len(self.K) else b
         return bU
 
     def energy(self, X: np.ndarray, R: np.ndarray, targets: np.ndarray) -> float:
