@@ -25,6 +25,7 @@ from .lines.ridges import KINDS, FeatureLine, FeatureLines, extract_feature_line
 from .lines.segmentation import segment_by_lines
 from .mesh import TriMesh, prepare_mesh, triangulate_polygons
 from .smoothing import PAPER_PRESET, SmoothResult, smooth_keeping_lines
+from .validation import Polygons
 
 __all__ = [
     "ARAPDeformer",
@@ -39,6 +40,7 @@ __all__ = [
     "MeshError",
     "OptimizeResult",
     "PAPER_PRESET",
+    "Polygons",
     "SmoothResult",
     "TriMesh",
     "add_feature",

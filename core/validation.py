@@ -9,6 +9,8 @@ same mesh never works in one operator and fails in another.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 
 from .errors import EmptyInputError, IndexRangeError, InputError, NonFiniteError
@@ -22,6 +24,7 @@ __all__ = [
     "as_per_vertex",
     "check_faces_input",
     "face_array",
+    "Polygons",
     "usable_triangles",
     "unreferenced_vertices",
 ]
@@ -60,8 +63,19 @@ def _integral(F, name: str) -> np.ndarray:
     return A.astype(np.int64, copy=False)
 
 
+class Polygons(NamedTuple):
+    """Polygons as Blender stores them: the corner vertices of every polygon one after another
+    (L,) and each polygon's corner count (P,). Accepted wherever faces are: checked and
+    triangulated without a Python loop over polygons (a list of 100k polygon arrays costs ~1 s)."""
+
+    corners: np.ndarray
+    sizes: np.ndarray
+
+
 def face_array(faces) -> np.ndarray | None:
-    """``faces`` as a 2-D array, or None for a ragged list of polygons."""
+    """``faces`` as a 2-D array, or None for a ragged list of polygons (or ``Polygons``)."""
+    if isinstance(faces, Polygons):
+        return None
     if isinstance(faces, np.ndarray):
         return faces
     try:
@@ -74,9 +88,18 @@ def face_array(faces) -> np.ndarray | None:
 def check_faces_input(faces, n: int, name: str = "faces") -> None:
     """Refuse faces that are not integral, have fewer than 3 corners or index outside n vertices.
 
-    ``faces`` is an (m, k >= 3) integer array or a sequence of polygons."""
+    ``faces`` is an (m, k >= 3) integer array, a sequence of polygons or ``Polygons``."""
     A = face_array(faces)
-    if A is not None:
+    if isinstance(faces, Polygons):
+        flat, sizes = _integral(faces.corners, name).ravel(), _integral(faces.sizes, name).ravel()
+        short = sizes < 3
+        if short.any():
+            raise InputError(f"{name}: {int(short.sum())} polygons have fewer than 3 corners "
+                             f"(polygons {_where(short)})")
+        if int(sizes.sum()) != flat.size:
+            raise InputError(f"{name}: the polygon sizes add up to {int(sizes.sum())} corners, but there are "
+                             f"{flat.size}")
+    elif A is not None:
         A = _integral(A, name)
         if A.ndim != 2 or (A.size and A.shape[1] < 3):
             raise InputError(f"{name}: expected an (m, 3) or (m, 4) index array or a list of polygons, "

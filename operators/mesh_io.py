@@ -9,7 +9,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
-from ..core import CrestlineError, triangulate_polygons
+from ..core import CrestlineError, Polygons, triangulate_polygons
 
 TOPOLOGY_CHANGING = {
     "ARRAY", "BEVEL", "BOOLEAN", "BUILD", "DECIMATE", "EDGE_SPLIT", "NODES", "MASK", "MIRROR",
@@ -155,15 +155,13 @@ def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
 
 def read_mesh(me: bpy.types.Mesh, *, with_polygons: bool = False):
     """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read; with
-    ``with_polygons`` also the polygons (list of corner arrays) and each triangle's polygon."""
+    ``with_polygons`` also the polygons (``core.Polygons``) and each triangle's polygon."""
     lv, tot = read_polygons(me)
     topo = _topology_hash(me, lv, tot)
     F, tri_src = _triangulated(topo, lv, tot)
     out = (read_vertices(me), F, topo)
     if with_polygons:
-        starts = np.concatenate([[0], np.cumsum(tot)[:-1]]).astype(np.int64)
-        polys = np.split(lv, starts[1:]) if len(tot) else []
-        out = (*out, polys, tri_src)
+        out = (*out, Polygons(lv, tot), tri_src)
     return out
 
 

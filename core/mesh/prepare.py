@@ -15,7 +15,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from ..errors import DegenerateFaceError, MeshError
-from ..validation import as_vertices, check_faces_input, face_array, usable_triangles
+from ..validation import Polygons, as_vertices, check_faces_input, face_array, usable_triangles
 from .elements import face_normals_areas
 from .orientation import orient_consistently
 
@@ -109,7 +109,9 @@ class TriMesh:
 
 
 def _as_faces(faces) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles and their source polygon from an (m, 3|4) array or a list of polygons."""
+    """Triangles and their source polygon from an (m, 3|4) array, a list of polygons or ``Polygons``."""
+    if isinstance(faces, Polygons):
+        return triangulate_polygons(np.asarray(faces.corners, np.int64), np.asarray(faces.sizes, np.int64))
     A = face_array(faces)
     if A is not None and A.shape[1] >= 3:
         F = A.astype(np.int64, copy=False)
@@ -160,7 +162,8 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
     Parameters
     ----------
     vertices : (n, 3) array_like of float.
-    faces : (m, 3) or (m, 4) integer array, or a sequence of polygons (vertex index lists).
+    faces : (m, 3) or (m, 4) integer array, a sequence of polygons (vertex index lists), or
+        ``Polygons`` (Blender's corner vertices and corner counts).
     area_tol : faces with area below ``area_tol * h**2`` (or with repeated corners) are dropped.
 
     Repairs, each reported in ``warnings``: degenerate faces are dropped; faces whose winding
@@ -228,4 +231,4 @@ def prepare_mesh(vertices, faces, *, area_tol: float = 1e-10) -> TriMesh:
 
 
 def _polygon_count(faces) -> int:
-    return len(faces)
+    return len(faces.sizes) if isinstance(faces, Polygons) else len(faces)

@@ -10,6 +10,7 @@ from core.errors import (
     NonFiniteError,
 )
 from core.mesh import prepare_mesh, triangulate_polygons
+from samples import shapes
 
 SQUARE = np.array([[0, 0, 0], [1, 0, 0], [1, 1, 0], [0, 1, 0]], float)
 
@@ -75,3 +76,22 @@ def test_unreferenced_vertices_are_counted():
 def test_bad_input_raises_a_named_error(V, F, error, msg):
     with pytest.raises(error, match=msg):
         prepare_mesh(V, F)
+
+
+def test_polygons_as_blender_stores_them_equal_the_list_form_and_are_checked():
+    from core import Polygons
+
+    V, F = shapes.ellipsoid(400)
+    quads = [list(F[i]) + [F[i + 1][2]] for i in range(0, 40, 2)]  # some 4-corner polygons
+    polys = quads + [list(f) for f in F[40:]]
+    sizes = np.array([len(p) for p in polys])
+    P = Polygons(np.concatenate(polys), sizes)
+    a, b = prepare_mesh(V, polys), prepare_mesh(V, P)
+    assert np.array_equal(a.F, b.F) and np.array_equal(a.tri_source, b.tri_source)
+    assert a.n_input_polygons == b.n_input_polygons == len(polys)
+    with pytest.raises(InputError, match="fewer than 3 corners"):
+        prepare_mesh(V, Polygons(np.arange(5), np.array([3, 2])))
+    with pytest.raises(InputError, match="add up to 6 corners, but there are 5"):
+        prepare_mesh(V, Polygons(np.arange(5), np.array([3, 3])))
+    with pytest.raises(IndexRangeError):
+        prepare_mesh(V, Polygons(np.array([0, 1, 10**6]), np.array([3])))
