@@ -19,10 +19,10 @@ T = TypeVar("T")
 
 
 def _threads() -> int:
-    try:
-        return max(1, int(os.environ.get("CRESTLINE_THREADS", "")))
-    except ValueError:
-        return max(1, min(4, os.cpu_count() or 1))
+    env = os.environ.get("CRESTLINE_THREADS", "").strip()
+    if env.isdigit():
+        return max(1, int(env))
+    return max(1, min(4, os.cpu_count() or 1))
 
 
 THREADS = _threads()

@@ -46,8 +46,8 @@ def as_vertices(V, name: str = "vertices", *, allow_empty: bool = False) -> np.n
         raise InputError(f"{name}: expected an (n, 3) array of positions, got shape {A.shape}")
     if len(A) == 0 and not allow_empty:
         raise EmptyInputError(f"{name}: the mesh has no vertices")
-    bad = None if np.isfinite(A).all() else ~np.isfinite(A).all(axis=1)  # the per-row test only to report
-    if bad is not None:
+    if not np.isfinite(A).all():  # the per-row test only to report
+        bad = ~np.isfinite(A).all(axis=1)
         raise NonFiniteError(f"{name}: {int(bad.sum())} of {len(A)} vertices have non-finite (NaN or inf) "
                              f"coordinates (indices {_where(bad)}); fix or delete them before running Crestline")
     return np.ascontiguousarray(A)

@@ -282,8 +282,7 @@ class ARAPDeformer(_Base):
     def _rhs(self, R: np.ndarray) -> np.ndarray:
         b = self._rhs_full(R)
         self._b_of = (R, b)  # the energy of this step reuses it
-        bU = b[self.U] - self.LUK @ self.VK if len(self.K) else b
-        return bU
+        return b[self.U] - self.LUK @ self.VK if len(self.K) else b
 
     def energy(self, X: np.ndarray, R: np.ndarray, targets: np.ndarray) -> float:
         """E(X, R) = 1/2 x^T L x - x . b(R) + 1/2 sum_e w_e |v_e|^2 (+ the rotation smoothness and

@@ -231,7 +231,7 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
                         angles: bool = True) -> dict:
     """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
     angle before and after, the largest change of any corner angle (degrees), the largest vertex
-    move (in h), and the centres of the folded triangles. The rest mesh's normals and angles may
+    move (in h), and the indices of the folded triangles. The rest mesh's normals and angles may
     be passed in when known."""
     N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
     folded = _turned_over(N0, X, F)
@@ -244,7 +244,7 @@ def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *
     return {"foldovers": int(folded.sum()), "min_angle_before_deg": before,
             "min_angle_after_deg": after, "max_angle_change_deg": change,
             "max_move_h": _largest_move(X, V) / h,
-            "folded_centres": X[F[folded]].mean(axis=1), "folded_faces": np.flatnonzero(folded)}
+            "folded_faces": np.flatnonzero(folded)}
 
 
 def _largest_move(X: np.ndarray, V: np.ndarray) -> float:

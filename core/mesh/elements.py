@@ -21,32 +21,35 @@ CHUNK = 4096  # faces per block of elementwise work: its temporaries (32 KB a ro
 #: 63k faces: 1.9 ms in blocks against 9-12 ms in one piece)
 
 
+def _block_cross(Vt: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x1 - x0) x (x2 - x0) of the faces f, coordinates from Vt (3, n): the products and sums of
+    ``np.cross``."""
+    p0, p1, p2 = (np.take(Vt, f[:, k], axis=1) for k in range(3))
+    u, w = p1 - p0, p2 - p0
+    return u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]
+
+
 def face_cross_products(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """The three components (each (m,)) of (x1 - x0) x (x2 - x0) per face: twice the area times
-    the unit normal. Structure of arrays, in blocks of ``CHUNK`` faces: the same products and sums
-    as ``np.cross``."""
+    the unit normal. Structure of arrays, in blocks of ``CHUNK`` faces."""
     Vt = np.ascontiguousarray(np.asarray(V, float).T)
     F = np.asarray(F)
     out = np.empty((3, len(F)))
     for s in range(0, len(F), CHUNK):
-        f = F[s:s + CHUNK]
-        p0, p1, p2 = (np.take(Vt, f[:, k], axis=1) for k in range(3))
-        u, w = p1 - p0, p2 - p0
-        out[0, s:s + CHUNK] = u[1] * w[2] - u[2] * w[1]
-        out[1, s:s + CHUNK] = u[2] * w[0] - u[0] * w[2]
-        out[2, s:s + CHUNK] = u[0] * w[1] - u[1] * w[0]
+        out[:, s:s + CHUNK] = _block_cross(Vt, F[s:s + CHUNK])
     return out[0], out[1], out[2]
 
 
 def face_normal_dots(V: np.ndarray, F: np.ndarray, N: np.ndarray) -> np.ndarray:
-    """(m,) N_f . ((x1 - x0) x (x2 - x0)) per face, in blocks (``face_cross_products``'s products
-    and sums, then the dot): its sign tells whether a face still faces along N."""
-    cx, cy, cz = face_cross_products(V, F)
+    """(m,) N_f . ((x1 - x0) x (x2 - x0)) per face, in blocks: its sign tells whether a face still
+    faces along N."""
+    Vt = np.ascontiguousarray(np.asarray(V, float).T)
+    F = np.asarray(F)
     out = np.empty(len(F))
     for s in range(0, len(F), CHUNK):
-        b = slice(s, s + CHUNK)
-        n = N[b]
-        out[b] = n[:, 0] * cx[b] + n[:, 1] * cy[b] + n[:, 2] * cz[b]
+        cx, cy, cz = _block_cross(Vt, F[s:s + CHUNK])
+        n = N[s:s + CHUNK]
+        out[s:s + CHUNK] = n[:, 0] * cx + n[:, 1] * cy + n[:, 2] * cz
     return out
 
 
