@@ -104,13 +104,19 @@ def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
     copy = " (traced on a smoothed copy)" if st.get("denoised") else ""
+    sample = st.get("float32_sample", 1.0)
+    if sample < 1.0:  # the float32 rounding of a dense mesh set the fits' radius
+        copy += (f"; the jet fits took their neighbours from {100 * sample:.0f} % of the vertices, over a "
+                 "wider radius, as the float32 positions need")
     if st.get("creases"):
         nc = sum(ln.crease for ln in res.lines)
         return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg)" if nc
                 else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)") + copy
     if "typical_dihedral_deg" in st:
-        return f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)" + copy
-    return "no crease lines" + copy
+        note = f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)"
+    else:
+        note = "no crease lines"
+    return note + copy
 
 
 classes = (MESH_OT_crestline_extract,)

@@ -28,6 +28,7 @@ from itertools import product
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import cKDTree
 
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
@@ -35,7 +36,7 @@ from ..mesh.neighbours import ring_neighbourhoods
 from ..parallel import blocks, map_blocks
 from ..progress import checkpoint
 
-__all__ = ["CurvatureField", "principal_curvatures", "curvature_field", "smooth_extremality"]
+__all__ = ["CurvatureField", "principal_curvatures", "curvature_field", "smooth_extremality", "extremality_scale"]
 
 # monomials x^a y^b of degree <= 4, in increasing degree
 _MONO = [(a, d - a) for d in range(5) for a in range(d, -1, -1)]
@@ -213,6 +214,42 @@ def _monge(c: np.ndarray, frames: np.ndarray) -> dict[str, np.ndarray]:
     return dict(k1=k1, k2=k2, d1=d1, d2=d2, e1=b0, e2=b3, P1=P1, P2=P2)
 
 
+def _fit_rows(V: np.ndarray, Nv: np.ndarray, idx: np.ndarray, valid: np.ndarray, rows, ref: np.ndarray):
+    """The two jet fits (degree 2 for the normal, then degree 4 in the re-centred frame) of the
+    vertices ``rows`` (a slice or indices) with neighbourhoods ``idx``, ``valid`` (one row each):
+    (Monge quantities, normals, ok)."""
+    Q = np.take(V, idx, axis=0) - V[rows, None, :]
+    w = -Nv[rows]
+    good = np.linalg.norm(w, axis=1) > 0.5
+    w[~good] = [0.0, 0.0, 1.0]
+    fr = _tangent_frames(w)
+    c, ok = _fit_jets(Q, valid, fr, degree=PRELIM_DEGREE)
+    # re-centre the frame on the fitted normal: n' ~ (-c10, -c01, 1) in (u, v, w)
+    g = c[:, [_COL[(1, 0)], _COL[(0, 1)]]]
+    w2 = w - g[:, :1] * fr[:, 0] - g[:, 1:] * fr[:, 1]
+    w2 /= np.linalg.norm(w2, axis=1, keepdims=True)
+    fr2 = _tangent_frames(w2)
+    c2, ok2 = _fit_jets(Q, valid, fr2)
+    return _monge(c2, fr2), -w2, ok & ok2 & good & ref[rows]
+
+
+def extremality_scale(mesh: TriMesh, neighbours: int = 40, sample: int = 4096) -> float:
+    """The extremality's own scale, max(median |e1|, median |e2|) h^2 (scale-free), from jet fits
+    at ``sample`` vertices spread over the index range, each on its ``neighbours`` nearest
+    vertices: cheap at any size (no fit of the whole mesh). 0 when no fit is valid."""
+    V, n = mesh.V, mesh.n_vertices
+    rows = np.unique(np.linspace(0, n - 1, min(sample, n)).astype(np.int64))
+    rows = rows[mesh.referenced()[rows]]
+    k = min(neighbours, n)
+    if len(rows) == 0 or k < MIN_NEIGHBOURS:
+        return 0.0
+    _, idx = cKDTree(V).query(V[rows], k)
+    q, _, ok = _fit_rows(V, mesh.vertex_normals(), idx, np.ones(idx.shape, bool), rows, mesh.referenced())
+    if not ok.any():
+        return 0.0
+    return max(float(np.median(np.abs(q["e1"][ok]))), float(np.median(np.abs(q["e2"][ok])))) * mesh.h**2
+
+
 def curvature_field(
     mesh: TriMesh, *, neighbours: int = 40, chunk: int = 4096,
     neighbourhood: tuple[np.ndarray, np.ndarray] | None = None,
@@ -235,20 +272,9 @@ def curvature_field(
         out[k] = np.full((n, 3), np.nan)
     ok_all = np.zeros(n, dtype=bool)
     ref = mesh.referenced()
+
     def fit(sl: slice) -> tuple[dict, np.ndarray, np.ndarray]:
-        Q = np.take(V, idx[sl], axis=0) - V[sl, None, :]
-        w = -Nv[sl]
-        good = np.linalg.norm(w, axis=1) > 0.5
-        w[~good] = [0.0, 0.0, 1.0]
-        fr = _tangent_frames(w)
-        c, ok = _fit_jets(Q, valid[sl], fr, degree=PRELIM_DEGREE)
-        # re-centre the frame on the fitted normal: n' ~ (-c10, -c01, 1) in (u, v, w)
-        g = c[:, [_COL[(1, 0)], _COL[(0, 1)]]]
-        w2 = w - g[:, :1] * fr[:, 0] - g[:, 1:] * fr[:, 1]
-        w2 /= np.linalg.norm(w2, axis=1, keepdims=True)
-        fr2 = _tangent_frames(w2)
-        c2, ok2 = _fit_jets(Q, valid[sl], fr2)
-        return _monge(c2, fr2), -w2, ok & ok2 & good & ref[sl]
+        return _fit_rows(V, Nv, idx[sl], valid[sl], sl, ref)
 
     slices = blocks(n, chunk)
     for sl, (q, normal, ok) in zip(slices, map_blocks(fit, slices), strict=True):  # blocks on THREADS threads

@@ -28,10 +28,17 @@ from scipy.sparse import csgraph
 
 from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
-from ..mesh.neighbours import ring_neighbourhoods
+from ..mesh.neighbours import ring_neighbourhoods, spread_neighbourhoods
 from ..progress import checkpoint, stage
 from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
-from .curvature import MAX_NEIGHBOURS, MIN_NEIGHBOURS, CurvatureField, curvature_field, smooth_extremality
+from .curvature import (
+    MAX_NEIGHBOURS,
+    MIN_NEIGHBOURS,
+    CurvatureField,
+    curvature_field,
+    extremality_scale,
+    smooth_extremality,
+)
 from .feature_line import KINDS, FeatureLine
 from .noisy import place_on, smoothed_if_noisy
 from .wobble import STRAIGHTEN_PASSES, mean_wobble, smooth_along_edges
@@ -333,11 +340,16 @@ def extract_feature_lines(
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()
-    nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours, walls=walls)
+    spread = float32_spread(mesh, neighbours)
+    if spread < 1.0:  # float32 positions on a dense mesh: the same k points over a wider radius
+        nb = spread_neighbourhoods(mesh.V, mesh.vertex_normals(), neighbours, spread)
+    else:
+        nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours, walls=walls)
+    settings["float32_sample"] = spread
     t1b = time.perf_counter()
     with stage(0.4, 0.95):  # at 100k: prepare 0.1 of the time, neighbourhoods 0.3, fits 0.55
         fld = curvature_field(mesh, neighbours=neighbours, neighbourhood=nb)
-    passes = max(smoothing, float32_passes(mesh, fld))
+    passes = smoothing
     fld = smooth_extremality(mesh, fld, passes)
     t2 = time.perf_counter()
     checkpoint(0.95)
@@ -367,27 +379,31 @@ def extract_feature_lines(
 
 
 #: float32 rounding of the positions (eps32 |V|max / h) against the extremality's own scale
-#: (median |e| h^2, scale-free) above which the extremality (a third derivative) is smoothed.
-#: Measured with the positions rounded to float32: ellipsoids of 200k vertices (ratio 0.14)
-#: keep their one salient ridge without smoothing, 300k (0.26) break it into 3 pieces and
-#: 400k (0.37) into 5, one closed line with 10 passes (mean distance to the true ridge 0.07 h,
-#: float64: 0.014 h); the fandisk (rounding 2.1e-5 h but sharp features, ratio 0.002) gives
-#: the float64 lines edge for edge without smoothing and loses 7 valleys with it.
-#: Below FLOAT32_ROUNDING (ellipsoids of 100k, 1.3e-5 h, are fine) nothing is smoothed at all.
+#: (median |e| h^2, scale-free, curvature.extremality_scale). A degree-4 jet's third derivatives
+#: carry the rounding divided by about r^3 sqrt(k): measured with the positions rounded to
+#: float32, ellipsoids of 200k vertices (ratio 0.14) keep their one salient ridge, 300k (0.26)
+#: break it into 3 pieces and 400k (0.37) into 5. Above FLOAT32_RATIO the fits take their k
+#: points from a sample of the vertices (mesh.neighbours.spread_neighbourhoods), which widens
+#: the radius by 1/sqrt(fraction) and divides the ratio by fraction^1.5, down to FLOAT32_TARGET:
+#: 400k (fraction 0.11) one closed line 0.010 h from the true ridge, 1M (0.05) 0.019 h; the
+#: former remedy, 10 extremality smoothing passes, left 0.07 h and broke the 1M ridge. The
+#: fandisk (rounding 2.1e-5 h, but ratio 0.002) keeps its rings and its float64 lines edge for
+#: edge. Below FLOAT32_ROUNDING (ellipsoids of 100k, 1.3e-5 h) nothing is measured at all.
 FLOAT32_ROUNDING = 1.5e-5
 FLOAT32_RATIO = 0.2
-FLOAT32_PASSES = 10
+FLOAT32_TARGET = 0.015
 
 
-def float32_passes(mesh: TriMesh, fld: CurvatureField) -> int:
-    """Extremality smoothing passes that positions stored as float32 (as Blender stores them)
-    need: 0 for float64 data, or when the rounding is small against the extremality's scale."""
+def float32_spread(mesh: TriMesh, neighbours: int = 40) -> float:
+    """The fraction of the vertices the jet fits sample their neighbours from: 1 (the rings)
+    for float64 data or when the float32 rounding is small against the extremality's scale,
+    else (FLOAT32_TARGET / ratio)^(2/3), at least 4 k / n."""
     V = mesh.V
-    rounding = float(np.finfo(np.float32).eps * np.abs(V).max()) / mesh.h
-    v = fld.valid
-    if rounding < FLOAT32_ROUNDING or not v.any() or not np.array_equal(V, V.astype(np.float32)):
-        return 0
-    scale = max(float(np.median(np.abs(fld.e1[v]))), float(np.median(np.abs(fld.e2[v])))) * mesh.h**2
-    if rounding < FLOAT32_RATIO * scale:
-        return 0
-    return FLOAT32_PASSES
+    h = mesh.h
+    rounding = float(np.finfo(np.float32).eps * np.abs(V).max()) / h if len(V) else 0.0
+    if rounding < FLOAT32_ROUNDING or not np.array_equal(V, V.astype(np.float32)):
+        return 1.0
+    scale = extremality_scale(mesh, neighbours)
+    if scale <= 0 or rounding < FLOAT32_RATIO * scale:
+        return 1.0
+    return float(max((FLOAT32_TARGET * scale / rounding) ** (2.0 / 3.0), 4.0 * neighbours / len(V)))

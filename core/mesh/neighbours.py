@@ -1,13 +1,15 @@
-"""Fixed-size vertex neighbourhoods gathered by rings (for the jet fits)."""
+"""Fixed-size vertex neighbourhoods for the jet fits: gathered by rings, or spread wide over a
+sample of the vertices (for float32 positions on dense meshes)."""
 
 from __future__ import annotations
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.spatial import cKDTree
 
 from ..parallel import blocks, map_blocks
 
-__all__ = ["ring_neighbourhoods"]
+__all__ = ["ring_neighbourhoods", "spread_neighbourhoods", "sample_mask"]
 
 
 def _nearest_in_rows(V: np.ndarray, R: sp.csr_matrix, s0: int, s1: int, k: int):
@@ -77,5 +79,52 @@ def ring_neighbourhoods(
     slices = blocks(n, chunk)  # row blocks keep the padded tables cache-sized, on THREADS threads
     for sl, (i, v) in zip(slices, map_blocks(lambda sl: _nearest_in_rows(V, R, sl.start, sl.stop, k), slices),
                           strict=True):
+        idx[sl], valid[sl] = i, v
+    return idx, valid
+
+
+def sample_mask(n: int, fraction: float) -> np.ndarray:
+    """(n,) bool: a fixed pseudo-random ``fraction`` of the vertex indices (the splitmix64 hash
+    of the index: the same mesh always gets the same sample, and no pattern of the vertex order,
+    e.g. the rows of a grid, aliases with it)."""
+    x = np.arange(n, dtype=np.uint64) * np.uint64(0x9E3779B97F4A7C15)
+    x ^= x >> np.uint64(30)
+    x *= np.uint64(0xBF58476D1CE4E5B9)
+    x ^= x >> np.uint64(27)
+    x *= np.uint64(0x94D049BB133111EB)
+    x ^= x >> np.uint64(31)
+    return (x >> np.uint64(11)) < np.uint64(fraction * 2.0**53)
+
+
+def spread_neighbourhoods(
+    V: np.ndarray, N: np.ndarray, k: int, fraction: float, *, chunk: int = 65536,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Each vertex and its ``k - 1`` nearest vertices among a sample of ``fraction`` of them.
+
+    The same k points then span a radius 1/sqrt(fraction) times wider than the k nearest: a
+    degree-4 jet's third derivatives carry the positions' rounding divided by about r^3 sqrt(k),
+    so the rounding's effect drops by fraction^-1.5 at the same cost per fit. Candidates whose
+    vertex normal ``N`` faces away (the other sheet of a thin part) are not used.
+
+    Returns ``(idx, valid)`` as :func:`ring_neighbourhoods` does.
+    """
+    n = len(V)
+    sample = np.flatnonzero(sample_mask(n, fraction))
+    if len(sample) < k:
+        raise ValueError(f"a sample of {len(sample)} vertices cannot give {k} neighbours")
+    tree = cKDTree(V[sample])
+    idx = np.empty((n, k), dtype=np.int64)
+    valid = np.empty((n, k), dtype=bool)
+
+    def block(sl: slice):
+        _, j = tree.query(V[sl], k - 1)
+        nb = sample[j]
+        own = np.arange(sl.start, sl.stop)[:, None]
+        ok = (nb != own) & (np.einsum("ijc,ic->ij", N[nb], N[sl]) > 0.0)
+        return np.concatenate([own, np.where(ok, nb, own)], axis=1), np.concatenate(
+            [np.ones((len(own), 1), bool), ok], axis=1)
+
+    slices = blocks(n, chunk)
+    for sl, (i, v) in zip(slices, map_blocks(block, slices), strict=True):
         idx[sl], valid[sl] = i, v
     return idx, valid

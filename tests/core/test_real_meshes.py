@@ -92,7 +92,7 @@ def test_float32_positions_give_the_float64_lines(name):
     V, faces = read_mesh(MESHES / name)
     a = extract_feature_lines(V, faces)
     b = extract_feature_lines(V.astype(np.float32).astype(np.float64), faces)
-    assert b.settings["smoothing"] == 0
+    assert b.settings["smoothing"] == 0 and b.settings["float32_sample"] == 1.0  # the rings, as in float64
     assert [(x.kind, x.crease, x.closed) for x in a.lines] == [(x.kind, x.crease, x.closed) for x in b.lines]
     for x, y in zip(a.lines, b.lines, strict=True):
         assert np.array_equal(x.edges, y.edges)

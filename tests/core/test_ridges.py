@@ -165,15 +165,36 @@ def test_unknown_mode_is_rejected():
 
 def test_float32_positions_at_400k_keep_the_salient_ridge_whole():
     """Blender stores positions as float32: at 400k vertices the rounding is 2.5e-5 h, which the
-    third derivatives of the jet fit amplify; the extraction smooths the extremality for it."""
+    third derivatives of the jet fit amplify (the rings' fits break the ridge into 5 pieces);
+    the fits then take their neighbours from a sample of the vertices, over a wider radius."""
     V, F = shapes.ellipsoid(400_000, *ABC)
     res = extract_feature_lines(V.astype(np.float32).astype(np.float64), F)
     assert [ln.kind for ln in res.lines] == ["ridge"] and res.lines[0].closed
-    assert res.settings["smoothing"] > 0
+    assert 0.05 < res.settings["float32_sample"] < 0.3 and res.settings["smoothing"] == 0
     truth = ellipsoid_ridge_curves(*ABC)["z0"][1]
     d, _ = cKDTree(truth).query(res.lines[0].points)
-    assert d.mean() <= 0.1 * res.h, d.mean() / res.h  # float64: 0.014 h; the issue's 0.05 h is not reached
-    assert extract_feature_lines(V, F).settings["smoothing"] == 0  # float64 data is left alone
+    assert d.mean() <= 0.05 * res.h, d.mean() / res.h  # measured 0.019 h (float64 with rings: 0.014 h)
+    plane = np.abs(res.lines[0].points[:, 2]).mean() / res.h  # the offset from the ridge's plane z = 0
+    assert plane <= 0.03, plane  # measured 0.011 h
+    assert extract_feature_lines(V, F).settings["float32_sample"] == 1.0  # float64 data keeps its rings
+
+
+def test_spread_sample_has_no_pattern_of_the_vertex_order():
+    """The sample the wide neighbourhoods come from is pseudo-random in the index: a grid's rows
+    (the ellipsoid's vertex order) must not alias with it (a multiplicative hash did: neighbours
+    150 h away). Every vertex's neighbours lie within the radius the fraction predicts."""
+    from core.mesh.neighbours import sample_mask, spread_neighbourhoods
+
+    V, F = shapes.ellipsoid(60_000, *ABC)
+    m = prepare_mesh(V, F)
+    for fraction in (0.1, 0.25):
+        s = sample_mask(len(V), fraction)
+        assert abs(s.mean() - fraction) < 0.01
+        idx, valid = spread_neighbourhoods(m.V, m.vertex_normals(), 40, fraction)
+        assert (idx[:, 0] == np.arange(len(V))).all() and valid.mean() > 0.97
+        r = np.linalg.norm(m.V[idx] - m.V[:, None], axis=2).max(axis=1) / m.h
+        expected = np.sqrt(40 / fraction / (2 * np.pi / np.sqrt(3)))  # a disc of 40 / fraction vertices
+        assert np.percentile(r, 99) < 2 * expected, (np.percentile(r, 99), expected)
 
 
 def test_unreferenced_vertices_are_ignored_and_said():
