@@ -136,3 +136,30 @@ def test_noisy_mesh_choice_is_reported(choice, capsys):
     assert ("smoothed copy" in out) == (choice != "off"), out
     assert ("the mesh is noisy" in out) == (choice == "auto"), out  # "on" says what it did, not why
     assert_attributes_match_points(ob, bpy.data.objects["Noisy Features"])
+
+
+def test_float32_ellipsoid_of_400k_gives_its_ridge_through_the_operator(capsys):
+    """Blender keeps positions in float32: a 400k ellipsoid built as a Blender mesh gives the
+    one closed salient ridge near the true curve (the rings' fits broke it into 5 pieces), and
+    the report says the fits sampled their neighbours."""
+    V, F = shapes.ellipsoid(400_000, 1.0, 0.7, 0.5)  # the ridge is the ellipse z = 0
+    me = bpy.data.meshes.new("Big")
+    me.vertices.add(len(V))
+    me.vertices.foreach_set("co", V.astype(np.float32).ravel())
+    me.loops.add(F.size)
+    me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
+    me.polygons.add(len(F))
+    me.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
+    me.update()
+    ob = bpy.data.objects.new("Big", me)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.objects.active = ob
+    ob.select_set(True)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    assert "% of the vertices" in capsys.readouterr().out
+    cv = bpy.data.objects["Big Features"].data
+    assert list(curve_attr(cv, "crest_kind", dtype=np.int8)) == [0]
+    assert list(curve_attr(cv, "cyclic", dtype=bool)) == [True]
+    h = np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1).mean()
+    plane = np.abs(curve_attr(cv, "position", 3)[:, 2]).mean() / h  # offset from the ridge's plane z = 0
+    assert plane <= 0.03, plane  # measured 0.011 h
