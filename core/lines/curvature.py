@@ -251,12 +251,15 @@ def extremality_scale(mesh: TriMesh, neighbours: int = 40, sample: int = 4096) -
 
 
 def curvature_field(
-    mesh: TriMesh, *, neighbours: int = 40, chunk: int = 4096,
+    mesh: TriMesh, *, neighbours: int = 40, chunk: int = 2048,
     neighbourhood: tuple[np.ndarray, np.ndarray] | None = None,
 ) -> CurvatureField:
     """Jet-fitted :class:`CurvatureField` of a prepared mesh (see the module docstring).
 
-    ``neighbourhood`` may pass a precomputed :func:`ring_neighbourhoods` result.
+    ``neighbourhood`` may pass a precomputed :func:`ring_neighbourhoods` result. The fits run
+    in blocks of ``chunk`` vertices: at 2048 a block's temporaries (about 12 MB) are reused from
+    the heap, at 4096 every block faulted in fresh pages (fits 1.3-1.6x slower at 100k and 1M,
+    one core; the results are the same bit for bit).
     """
     if not MIN_NEIGHBOURS <= neighbours <= MAX_NEIGHBOURS:
         raise OptionError(f"neighbours = {neighbours}: a degree-4 jet fit needs between {MIN_NEIGHBOURS} "
