@@ -63,11 +63,10 @@ def dihedral_angles(mesh: TriMesh) -> tuple[np.ndarray, np.ndarray]:
     dih = np.zeros(len(E))
     f0, f1 = ef[inner, 0], ef[inner, 1]
     dih[inner] = np.degrees(np.arccos(np.clip(np.einsum("ij,ij->i", N[f0], N[f1]), -1.0, 1.0)))
-    # the corner of f1 that is not on the edge: below f0's plane -> convex
-    Fi = F[f1]
+    # the corner of f1 that is not on the edge (its three indices sum to a + b + far): below
+    # f0's plane -> convex
     a, b = E[inner, 0], E[inner, 1]
-    far = np.where((Fi[:, 0] != a) & (Fi[:, 0] != b), Fi[:, 0], np.where((Fi[:, 1] != a) & (Fi[:, 1] != b),
-                                                                        Fi[:, 1], Fi[:, 2]))
+    far = F[f1].sum(axis=1) - a - b
     convex = np.zeros(len(E), bool)
     convex[inner] = np.einsum("ij,ij->i", N[f0], V[far] - V[a]) < 0
     return dih, convex

@@ -29,13 +29,15 @@ NOISY_DIHEDRAL = 20.0  # degrees: below this typical dihedral angle no mesh is t
 NOISE_DROP = 3.0  # ...and above it, one smoothing must divide the typical angle by this much
 
 
-def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False) -> tuple[np.ndarray | None, dict]:
+def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
+                      dihedral: tuple[np.ndarray, np.ndarray] | None = None) -> tuple[np.ndarray | None, dict]:
     """(the smoothed positions, or None when the mesh is not noisy; what was measured).
 
-    ``force`` smooths whatever the measures say (the explicit "on" setting)."""
+    ``force`` smooths whatever the measures say (the explicit "on" setting); ``dihedral``:
+    ``creases.dihedral_angles(mesh)`` when already computed."""
     from ..smoothing.ridge_constrained import smooth_keeping_lines  # the smoothing imports lines
 
-    before = crease_noise(mesh)
+    before = crease_noise(mesh, dihedral)
     info = {"typical_dihedral_deg": before}
     if before <= NOISY_DIHEDRAL and not force:
         return None, info

@@ -293,9 +293,11 @@ def extract_feature_lines(
     if not (isinstance(straighten, int | np.integer) and straighten >= 0):
         raise OptionError(f"straighten must be a whole number of passes >= 0, not {straighten!r}")
     t_dn = time.perf_counter()
+    # one pass over the edges serves the noise check and the creases
+    dihedral = dihedral_angles(mesh) if creases or denoise is not False else None
     if denoise is not False:
         with stage(0.0, 0.1):  # the extraction's own progress starts at 0.1
-            Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True)
+            Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True, dihedral=dihedral)
         t_dn = time.perf_counter() - t_dn
         if Vs is not None:
             with stage(0.1, 1.0):
@@ -329,7 +331,7 @@ def extract_feature_lines(
     # creases first: the jet fits must not reach across them (a fit spanning a crease sees a
     # rounded corner and makes smooth lines beside it, and curvature on flat faces)
     settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
-    dihedral = dihedral_angles(mesh) if creases else None  # one pass over the edges for both uses
+    dihedral = dihedral if creases else None
     if creases == "auto":
         angle, noise = auto_crease_angle(mesh, crease_angle, dihedral)
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
