@@ -95,6 +95,15 @@ def _row_vertices(idx: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarra
 _ROW_VERTICES = SameInputs()
 
 
+def _shares_vertex_with_moved(idx: np.ndarray, w: np.ndarray, moved: np.ndarray) -> bool:
+    """Whether an anchor's constraint row shares a mesh vertex with a moved point's row (the only
+    way an anchor conflicts with a handle when no anchor lies within the junction radius)."""
+    rv, rr = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    on_moved = np.zeros(int(idx.max()) + 1, bool)
+    on_moved[rv[moved[rr]]] = True
+    return bool(np.any(on_moved[rv] & ~moved[rr]))
+
+
 def _vertex_conflicts(idx, w, moved, disp, offset, h):
     """Anchor rows that share a vertex with a row asking for a larger, different displacement:
     (p,) bool, and the displacement each should take (that of the vertex's largest row)."""
@@ -133,6 +142,8 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     near_d, near_k = _NEAR.get((rest, moved, float(radius * h)),
                                lambda: cKDTree(rest[hi]).query(rest, distance_upper_bound=radius * h))
     is_j = anchor & np.isfinite(near_d)
+    if not is_j.any() and not _shares_vertex_with_moved(idx, w, moved):
+        return Junctions(np.zeros((p, 3)), 0, 0, 0)  # no unmoved point near a moved one: nothing bends
     src = np.zeros((p, 3))
     src[is_j] = disp[hi[near_k[is_j]]]
     offset = np.zeros((p, 3))
