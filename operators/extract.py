@@ -104,6 +104,8 @@ def _crease_note(res) -> str:
     """What the report says of the crease lines and the choice Auto made."""
     st = res.settings
     copy = " (traced on a smoothed copy)" if st.get("denoised") else ""
+    if st.get("facet_lines"):
+        copy += f"; {st['facet_lines']} traced lines that only followed the facets of curved faces left out"
     sample = st.get("float32_sample", 1.0)
     if sample < 1.0:  # the float32 rounding of a dense mesh set the fits' radius
         copy += (f"; the jet fits took their neighbours from {100 * sample:.0f} % of the vertices, over a "

@@ -39,6 +39,7 @@ from .curvature import (
     extremality_scale,
     smooth_extremality,
 )
+from .facets import off_the_facets
 from .feature_line import KINDS, FeatureLine
 from .noisy import place_on, smoothed_if_noisy
 from .wobble import STRAIGHTEN_PASSES, mean_wobble, smooth_along_edges
@@ -293,11 +294,11 @@ def extract_feature_lines(
     if not (isinstance(straighten, int | np.integer) and straighten >= 0):
         raise OptionError(f"straighten must be a whole number of passes >= 0, not {straighten!r}")
     t_dn = time.perf_counter()
-    # one pass over the edges serves the noise check and the creases
-    dihedral = dihedral_angles(mesh) if creases or denoise is not False else None
+    # one pass over the edges serves the noise check, the creases and the facet kinks
+    edge_angles = dihedral_angles(mesh)
     if denoise is not False:
         with stage(0.0, 0.1):  # the extraction's own progress starts at 0.1
-            Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True, dihedral=dihedral)
+            Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True, dihedral=edge_angles)
         t_dn = time.perf_counter() - t_dn
         if Vs is not None:
             with stage(0.1, 1.0):
@@ -331,7 +332,7 @@ def extract_feature_lines(
     # creases first: the jet fits must not reach across them (a fit spanning a crease sees a
     # rounded corner and makes smooth lines beside it, and curvature on flat faces)
     settings = {"creases": bool(creases), "crease_angle": crease_angle if creases else None}
-    dihedral = dihedral if creases else None
+    dihedral = edge_angles if creases else None
     if creases == "auto":
         angle, noise = auto_crease_angle(mesh, crease_angle, dihedral)
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
@@ -364,6 +365,9 @@ def extract_feature_lines(
     if settings["creases"]:
         wanted = {"ridges": ("ridge",), "valleys": ("valley",)}.get(mode, ("ridge", "valley"))
         lines = clear_of_creases(lines, mesh.V, on, mesh.h, crease_clearance, min_length)
+    # straightened and cut back from the creases: what is left of a line is judged
+    lines, n_facet = off_the_facets(lines, mesh, edge_angles[0])
+    if settings["creases"]:
         lines += [ln for ln in clines if ln.kind in wanted]
     t3 = time.perf_counter()
     warnings = list(mesh.warnings)
@@ -374,7 +378,7 @@ def extract_feature_lines(
         timings={"noise_check": t_dn, "prepare": t1 - t0 - t_dn, "creases": t1c - t1, "neighbours": t1b - t1c,
                  "fit": t2 - t1b, "trace": t3 - t2},
         n_rejected=rejected, settings={**settings, "smoothing": passes, "denoised": False,
-                                       "wobble_traced": wobble_traced,
+                                       "wobble_traced": wobble_traced, "facet_lines": n_facet,
                                        "wobble": mean_wobble([ln for ln in lines if not ln.crease]),
                                        **{f"noise_{k}": v for k, v in noise_info.items()}},
     )

@@ -95,9 +95,14 @@ def test_a_cad_solid_gives_exactly_its_creases():
     assert sorted(zip(kinds[cyclic].tolist(), cyclic[cyclic].tolist(), strict=True)) == [(0, True), (1, True)]
 
 
-@pytest.mark.parametrize("subdivisions", [1, 2])
-def test_other_tessellations_of_the_solid(subdivisions):
+@pytest.mark.parametrize("subdivisions", [1, 2, 4, 5])
+def test_other_tessellations_of_the_solid(subdivisions, capsys):
+    """Coarse or fine: at 5 subdivisions (106k vertices) the 48 facets of the boss are 6 h wide,
+    the fits resolve each 7.5-degree facet edge, and 53 smooth lines ran along them."""
     cad_solid(subdivisions)
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
     cv = bpy.data.objects["Part Features"].data
-    assert curve_attr(cv, "crest_crease", dtype=bool).all()
+    crease = curve_attr(cv, "crest_crease", dtype=bool)
+    assert crease.all() and len(crease) == 17, len(crease)
+    if subdivisions == 5:
+        assert "followed the facets of curved faces left out" in capsys.readouterr().out

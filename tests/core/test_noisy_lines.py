@@ -16,7 +16,8 @@ def precision_recall(reference, found, h):
 
 
 @pytest.mark.parametrize("name, before", [
-    ("libigl_fandisk.off", 0.65),  # precision as the mesh is: 144 lines against the clean 45
+    ("libigl_fandisk.off", 0.60),  # precision as the mesh is: 144 lines against the clean 42 (0.65 with the 45
+    # that included 3 lines along the facets of its cylindrical face)
     ("libigl_bunny.off", 0.87),
     ("libigl_fertility.off", 0.84),
     ("c3d_rocker-arm.obj", 0.77),

@@ -239,3 +239,40 @@ def test_jet_fits_stay_on_their_side_of_a_crease():
     assert off.sum() > 0.9 * (~walls).sum() and np.abs(fld.k1[off]).max() < 1e-8
     blurred = curvature_field(m)  # without walls the fits near the crease see a rounded roof
     assert np.nanmax(np.abs(blurred.k1[~walls])) > 1.0
+
+
+def faceted_tube(sides=24, per_side=8, levels=40, radius=1.0, height=2.0):
+    """An open tube of ``sides`` flat facets, each ``per_side`` edges wide: (V, F, (k,) bool
+    whether each vertex sits on a facet corner)."""
+    i = np.arange(sides * per_side)
+    k, f = i // per_side, (i % per_side) / per_side
+    ang = 2 * np.pi * np.arange(sides + 1) / sides
+    corner = np.stack([np.cos(ang), np.sin(ang)], 1) * radius
+    ring = (1 - f)[:, None] * corner[k] + f[:, None] * corner[k + 1]
+    z = np.linspace(0, height, levels)
+    V = np.column_stack([np.tile(ring, (levels, 1)), np.repeat(z, len(ring))])
+    n = len(ring)
+    a = np.arange(n)[None, :] + n * np.arange(levels - 1)[:, None]
+    b = a - a % n + (a + 1) % n
+    F = np.concatenate([np.stack([a, b, a + n], -1).reshape(-1, 3), np.stack([b, b + n, a + n], -1).reshape(-1, 3)])
+    return V, F, np.tile(i % per_side == 0, levels)
+
+
+def test_facet_kinks_are_the_facet_corners_and_carry_no_lines():
+    """A cylinder of flat facets bends only at the facet corners: those edges are the kinks, and
+    once the fits resolve the facets no traced line runs along them (a 48-sided boss gave 48)."""
+    from core.lines.creases import dihedral_angles
+    from core.lines.facets import kink_edges
+
+    V, F, on_corner = faceted_tube()
+    m = prepare_mesh(V, F)
+    dih, _ = dihedral_angles(m)
+    kink = kink_edges(m, dih)
+    vertical = m.V[m.E[:, 0], 2] != m.V[m.E[:, 1], 2]
+    corner_edges = on_corner[m.E[:, 0]] & on_corner[m.E[:, 1]] & vertical  # along a facet corner
+    assert np.array_equal(kink, corner_edges & (m.edge_faces[:, 1] >= 0))
+    res = extract_feature_lines(V, F)
+    assert res.lines == [] and res.settings["facet_lines"] > 0, (len(res.lines), res.settings["facet_lines"])
+    Vs, Fs = shapes.ellipsoid(20_000)
+    ms = prepare_mesh(Vs, Fs)
+    assert not kink_edges(ms, dihedral_angles(ms)[0]).any()  # a smooth surface has no kinks
