@@ -43,28 +43,31 @@ def kink_edges(mesh: TriMesh, dihedral: np.ndarray) -> np.ndarray:
 
 def off_the_facets(lines: list, mesh: TriMesh, dihedral: np.ndarray) -> tuple[list, int]:
     """(the lines that do not run along facet kinks, how many did)."""
+    if not lines:
+        return [], 0
     kink = kink_edges(mesh, dihedral)
-    if not kink.any() or not lines:
+    if not kink.any():
         return list(lines), 0
     V, h = mesh.V, mesh.h
     ke = mesh.E[kink]
     kd = V[ke[:, 1]] - V[ke[:, 0]]
     kd /= np.linalg.norm(kd, axis=1, keepdims=True)
-    segs, label = [], []
+    segs, label, near = [], [], []
     for i, ln in enumerate(lines):  # one record per line
         P = np.vstack([ln.points, ln.points[:1]]) if ln.closed else ln.points
         segs.append(np.stack([P[:-1], P[1:]], axis=1))
         label.append(np.full(len(P) - 1, i))
-    S, lab = np.concatenate(segs), np.concatenate(label)
+        vid = np.where(ln.t < 0.5, ln.edges[:, 0], ln.edges[:, 1])  # the mesh vertex nearest to each point
+        near.append(vid[: len(P) - 1])
+    S, lab, near = np.concatenate(segs), np.concatenate(label), np.concatenate(near)
     d = S[:, 1] - S[:, 0]
     seg_len = np.linalg.norm(d, axis=1)
     mid = S.mean(axis=1)
     dist, j = cKDTree(V[ke].mean(axis=1)).query(mid)
     cos = np.abs(np.einsum("ij,ij->i", d, kd[j])) / np.maximum(seg_len, 1e-300)
-    # on a facet: the vertex nearest to the segment has only flat edges
-    flat = np.ones(mesh.n_vertices, bool)
-    np.logical_and.at(flat, mesh.E.ravel(), np.repeat(dihedral < KINK_FLOOR / KINK_RATIO, 2))
-    on_facet = flat[cKDTree(V).query(mid)[1]]
+    # on a facet: the vertex nearest to the segment's start has only flat edges
+    bent = np.repeat(dihedral >= KINK_FLOOR / KINK_RATIO, 2).astype(float)
+    on_facet = np.bincount(mesh.E.ravel(), bent, mesh.n_vertices)[near] == 0
     along = (cos >= _ALIGNED) & ((dist <= h) | ((dist <= FACET_REACH * h) & on_facet))
     share = np.bincount(lab, seg_len * along, len(lines)) / np.maximum(np.bincount(lab, seg_len, len(lines)), 1e-300)
     keep = share < KINK_SHARE

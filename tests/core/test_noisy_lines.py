@@ -21,7 +21,7 @@ def precision_recall(reference, found, h):
     ("libigl_bunny.off", 0.87),
     ("libigl_fertility.off", 0.84),
     ("c3d_rocker-arm.obj", 0.77),
-])  # the bumpy cube (0.80 / 0.88) and the decimated Max Planck (0.84 / 0.90) fall short of 0.85
+])  # the bumpy cube (0.76 / 0.90) and the decimated Max Planck (0.84 / 0.90) fall short of 0.85
 def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before):
     V, faces = read_mesh(shared_meshes / name)
     m = prepare_mesh(V, faces)
