@@ -104,18 +104,37 @@ def _shares_vertex_with_moved(idx: np.ndarray, w: np.ndarray, moved: np.ndarray)
     return bool(np.any(on_moved[rv] & ~moved[rr]))
 
 
-def _vertex_conflicts(idx, w, moved, disp, offset, h):
+def _largest_per_vertex(rv: np.ndarray, rr: np.ndarray, size: np.ndarray, n: int) -> np.ndarray:
+    """(n,) the row asking the largest displacement of every vertex among the entries (rv, rr)
+    (-1 where none)."""
+    order = np.argsort(size[rr], kind="stable")
+    best = np.full(n, -1, np.int64)
+    best[rv[order]] = rr[order]
+    return best
+
+
+def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
     """Anchor rows that share a vertex with a row asking for a larger, different displacement:
-    (p,) bool, and the displacement each should take (that of the vertex's largest row)."""
+    (p,) bool, and the displacement each should take (that of the vertex's largest row).
+
+    Rows of the same unmoved line do not conflict: consecutive points of a traced line often
+    sit on edges around one vertex, and their falloffs differ by the falloff's slope, not by a
+    contradiction (counting them raised each group of such points to its neighbour's value, one
+    vertex further per pass: a stair that stopped after the last pass with a 1.8 h step between
+    two points 0.2 h apart, which tore the rocker arm). A moved row still drags the anchor rows
+    of its own line that share its vertex."""
     p = len(idx)
     want = np.where(moved[:, None], disp, offset)
     size = np.linalg.norm(want, axis=1)
     rv, rr = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
-    order = np.argsort(size[rr], kind="stable")
-    best = np.full(int(idx.max()) + 1, -1, np.int64)
-    best[rv[order]] = rr[order]  # the largest displacement asked of every vertex
-    b = best[rv]
-    bad = (~moved[rr]) & (size[b] > size[rr]) & (np.linalg.norm(want[b] - want[rr], axis=1) > 1e-6 * h)
+    n = int(idx.max()) + 1
+    b1 = _largest_per_vertex(rv, rr, size, n)[rv]
+    other = curves[rr] != curves[b1]  # entries whose line is not that of their vertex's largest row
+    b2 = _largest_per_vertex(rv[other], rr[other], size, n)[rv]  # the largest row of another line
+    b = np.where(other | moved[b1], b1, b2)
+    has = b >= 0
+    b = np.where(has, b, rr)
+    bad = has & (~moved[rr]) & (size[b] > size[rr]) & (np.linalg.norm(want[b] - want[rr], axis=1) > 1e-6 * h)
     out = np.zeros(p, bool)
     out[rr[bad]] = True
     target = np.zeros((p, 3))
@@ -149,7 +168,7 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     offset = np.zeros((p, 3))
     shared = np.zeros(p, bool)
     for k in range(passes):  # pass 0 always runs: it adds the rows that share a vertex with a handle
-        conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h)
+        conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h, curves)
         shared |= conf & ~is_j
         new = conf & ~(is_j & (np.linalg.norm(src - target, axis=1) <= 1e-6 * h))
         if k > 0 and not new.any():

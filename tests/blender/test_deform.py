@@ -112,15 +112,18 @@ def test_live_preview_three_edits_one_factorisation(bumps, addon):
     scene.crestline.live = True  # toggled on in the curves' Edit Mode
     stats0 = dict(live.LIVE_STATS)
     zs = []
+    ring_vertices = None
     for _ in range(3):
-        move_ring(fo, 0.05)
+        sl, _ = move_ring(fo, 0.05)
+        if ring_vertices is None:
+            ring_vertices = np.unique(curve_attr(fo.data, "crest_edge", 2, np.int32)[sl])
         bpy.context.view_layer.update()
-        zs.append(key_co(ob)[:, 2].max())
+        zs.append(key_co(ob)[ring_vertices, 2].mean())  # the moved ring's vertices rise with it
     n_updates = live.LIVE_STATS["updates"] - stats0["updates"]
     bpy.ops.object.mode_set(mode="OBJECT")
     scene.crestline.live = False
     assert n_updates == 3, live.LIVE_STATS
-    assert zs[0] < zs[1] < zs[2]
+    assert zs[0] < zs[1] < zs[2] and np.allclose(np.diff(zs), 0.05, atol=0.01), zs
     assert cache.misses == 1 and cache.hits == 2  # only the first edit factorised
     ok, text = live.status_text(fo)
     assert ok and re.search(r"\d+ ms, fold-overs \d+, handle error", text), text

@@ -91,3 +91,43 @@ def test_erase_on_a_thin_flap_stays_on_its_sheet(flap):
     assert _other_side_move(V, e.X, h) < 0.1
     folds, worst_changed = _independent_quality(r.X, e.X, F)
     assert e.foldovers == folds and e.worst_angle_deg <= worst_changed + 1e-9
+
+
+def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_meshes):
+    """The rocker arm's longest line (a rim ridge) moved 5 h along its mean normal: the valley
+    beside it follows over its falloff. Its consecutive points sit on edges around common
+    vertices; counting those as conflicts raised each group to its neighbour's value, one vertex
+    further per pass, and left a 2.9 -> 1.2 h step between points 0.2 h apart: a spike 17.9 h
+    high for a 5 h edit and 34 folded triangles. Now every pair of a line's points within 1 h of
+    each other follows within the falloff's own slope, and nothing moves much further than 5 h."""
+    from core.deform.junctions import JUNCTION_LENGTH, junction_displacements
+    from core.lines.binding import edge_rows, stack_lines
+    from samples.meshfile import read_mesh
+
+    V, faces = read_mesh(shared_meshes / "c3d_rocker-arm.obj")
+    m = prepare_mesh(V, faces)
+    res = core.extract_feature_lines(m.V, m.F)
+    P, E, t, cur = stack_lines(res.lines)
+    c = int(np.argmax([ln.length for ln in res.lines]))
+    sl = cur == c
+    N, A = face_normals_areas(m.V, m.F)
+    vn = np.zeros_like(m.V)
+    np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
+    nrm = ((1 - t[sl])[:, None] * vn[E[sl, 0]] + t[sl][:, None] * vn[E[sl, 1]]).mean(0)
+    Q = P.copy()
+    Q[sl] += 5 * m.h * nrm / np.linalg.norm(nrm)
+    closed = np.array([ln.closed for ln in res.lines])
+    idx, w = edge_rows(E, t)
+    jn = junction_displacements(P, Q, idx, w, sl, cur, closed, m.h)
+    assert jn.n_lines >= 1
+    from scipy.spatial import cKDTree
+
+    pairs = cKDTree(P).query_pairs(m.h, output_type="ndarray")
+    pairs = pairs[(cur[pairs[:, 0]] == cur[pairs[:, 1]]) & ~sl[pairs[:, 0]]]
+    step = np.linalg.norm(jn.offset[pairs[:, 0]] - jn.offset[pairs[:, 1]], axis=1)
+    slope = step / np.linalg.norm(P[pairs[:, 0]] - P[pairs[:, 1]], axis=1)
+    # the cosine falloff of a 5 h move over L = 6 h is steepest at pi / 2 * 5 / 6 = 1.31 h per h
+    assert slope.max() <= 1.1 * np.pi / 2 * 5 / JUNCTION_LENGTH, slope.max()  # measured 1.30 (it was 33)
+    r = core.deform_to_curves(m.V, m.F, position=Q, rest=P, edges=E, t=t, curve_of_point=cur, method="arap",
+                              closed=closed)
+    assert r.quality["max_move_h"] < 6.0, r.quality["max_move_h"]  # measured 5.5 h (it was 17.9 h)
