@@ -26,7 +26,8 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(ROOT / "scripts"))
-sys.path.insert(0, str(ROOT / "tests" / "core"))
+sys.path.insert(0, str(ROOT / "tests" / "core"))  # analytic.py: the true ridge
+sys.path.insert(0, str(ROOT / "tests" / "blender"))  # helpers.py: a mesh object from arrays
 
 
 def one(n: int) -> dict:
@@ -36,6 +37,7 @@ def one(n: int) -> dict:
     import numpy as np
     from analytic import ABC, ellipsoid_ridge_curves
     from devext import enable_checkout_extension
+    from helpers import bulk_mesh_object
     from scipy.spatial import cKDTree
 
     from samples import shapes
@@ -44,18 +46,8 @@ def one(n: int) -> dict:
     feature_io = __import__(addon + ".operators.feature_io", fromlist=["x"])
     bpy.ops.wm.read_homefile(use_empty=True)
     V, F = shapes.ellipsoid(n, *ABC)
-    me = bpy.data.meshes.new("Ellipsoid")
-    me.vertices.add(len(V))
-    me.vertices.foreach_set("co", V.astype(np.float32).ravel())
-    me.loops.add(F.size)
-    me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
-    me.polygons.add(len(F))
-    me.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
-    me.update()
-    ob = bpy.data.objects.new("Ellipsoid", me)
-    bpy.context.scene.collection.objects.link(ob)
-    bpy.context.view_layer.objects.active = ob
-    ob.select_set(True)
+    ob = bulk_mesh_object("Ellipsoid", V, F)
+    me = ob.data
     del V
     t = time.perf_counter()
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}

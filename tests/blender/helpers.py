@@ -16,6 +16,24 @@ def mesh_object(name: str, V: np.ndarray, F: np.ndarray) -> bpy.types.Object:
     return ob
 
 
+def bulk_mesh_object(name: str, V: np.ndarray, F: np.ndarray) -> bpy.types.Object:
+    """A triangle mesh object built by ``foreach_set`` (positions stored as float32, as Blender
+    keeps them), fast for millions of faces; selected and active."""
+    me = bpy.data.meshes.new(name)
+    me.vertices.add(len(V))
+    me.vertices.foreach_set("co", np.asarray(V, np.float32).ravel())
+    me.loops.add(F.size)
+    me.loops.foreach_set("vertex_index", np.asarray(F, np.int32).ravel())
+    me.polygons.add(len(F))
+    me.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
+    me.update(calc_edges=True)
+    ob = bpy.data.objects.new(name, me)
+    bpy.context.scene.collection.objects.link(ob)
+    bpy.context.view_layer.objects.active = ob
+    ob.select_set(True)
+    return ob
+
+
 def curve_attr(cv, name: str, width: int = 1, dtype=np.float32) -> np.ndarray:
     a = cv.attributes[name]
     n = len(a.data)

@@ -4,7 +4,7 @@ import bpy
 
 import numpy as np
 import pytest
-from helpers import curve_attr, delete_curve_points, mesh_object
+from helpers import bulk_mesh_object, curve_attr, delete_curve_points, mesh_object
 from mathutils import Euler
 
 from samples import shapes
@@ -143,18 +143,7 @@ def test_float32_ellipsoid_of_400k_gives_its_ridge_through_the_operator(capsys):
     one closed salient ridge near the true curve (the rings' fits broke it into 5 pieces), and
     the report says the fits sampled their neighbours."""
     V, F = shapes.ellipsoid(400_000, 1.0, 0.7, 0.5)  # the ridge is the ellipse z = 0
-    me = bpy.data.meshes.new("Big")
-    me.vertices.add(len(V))
-    me.vertices.foreach_set("co", V.astype(np.float32).ravel())
-    me.loops.add(F.size)
-    me.loops.foreach_set("vertex_index", F.astype(np.int32).ravel())
-    me.polygons.add(len(F))
-    me.polygons.foreach_set("loop_start", np.arange(0, F.size, 3, dtype=np.int32))
-    me.update()
-    ob = bpy.data.objects.new("Big", me)
-    bpy.context.scene.collection.objects.link(ob)
-    bpy.context.view_layer.objects.active = ob
-    ob.select_set(True)
+    bulk_mesh_object("Big", V, F)
     assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
     assert "% of the vertices" in capsys.readouterr().out
     cv = bpy.data.objects["Big Features"].data
