@@ -391,7 +391,7 @@ def extract_feature_lines(
 #: break it into 3 pieces and 400k (0.37) into 5. Above FLOAT32_RATIO the fits take their k
 #: points from a sample of the vertices (mesh.neighbours.spread_neighbourhoods), which widens
 #: the radius by 1/sqrt(fraction) and divides the ratio by fraction^1.5, down to FLOAT32_TARGET:
-#: 400k (fraction 0.11) one closed line 0.010 h from the true ridge, 1M (0.05) 0.019 h; the
+#: 400k (fraction 0.12) one closed line 0.011 h from the true ridge's plane, 1M (0.05) 0.018 h; the
 #: former remedy, 10 extremality smoothing passes, left 0.07 h and broke the 1M ridge. The
 #: fandisk (rounding 2.1e-5 h, but ratio 0.002) keeps its rings and its float64 lines edge for
 #: edge. Below FLOAT32_ROUNDING (ellipsoids of 100k, 1.3e-5 h) nothing is measured at all.

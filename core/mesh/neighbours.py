@@ -83,6 +83,9 @@ def ring_neighbourhoods(
     return idx, valid
 
 
+FACING = 0.5  # cos 60 deg: the least normal agreement of a spread neighbour with its centre
+
+
 def sample_mask(n: int, fraction: float) -> np.ndarray:
     """(n,) bool: a fixed pseudo-random ``fraction`` of the vertex indices (the splitmix64 hash
     of the index: the same mesh always gets the same sample, and no pattern of the vertex order,
@@ -104,7 +107,8 @@ def spread_neighbourhoods(
     The same k points then span a radius 1/sqrt(fraction) times wider than the k nearest: a
     degree-4 jet's third derivatives carry the positions' rounding divided by about r^3 sqrt(k),
     so the rounding's effect drops by fraction^-1.5 at the same cost per fit. Candidates whose
-    vertex normal ``N`` faces away (the other sheet of a thin part) are not used.
+    vertex normal ``N`` turns more than 60 degrees from the centre's (the other sheet of a thin
+    part, the far side of a sharp crease, which the k-d tree does not see) are not used.
 
     Returns ``(idx, valid)`` as :func:`ring_neighbourhoods` does.
     """
@@ -120,7 +124,7 @@ def spread_neighbourhoods(
         _, j = tree.query(V[sl], k - 1)
         nb = sample[j]
         own = np.arange(sl.start, sl.stop)[:, None]
-        ok = (nb != own) & (np.einsum("ijc,ic->ij", N[nb], N[sl]) > 0.0)
+        ok = (nb != own) & (np.einsum("ijc,ic->ij", N[nb], N[sl]) > FACING)
         return np.concatenate([own, np.where(ok, nb, own)], axis=1), np.concatenate(
             [np.ones((len(own), 1), bool), ok], axis=1)
 
