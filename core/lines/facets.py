@@ -30,15 +30,17 @@ _ALIGNED = np.cos(np.radians(25.0))
 
 
 def kink_edges(mesh: TriMesh, dihedral: np.ndarray) -> np.ndarray:
-    """(k,) bool over ``mesh.E``: edges that bend between two faces flat against them."""
+    """(k,) bool over ``mesh.E``: edges that bend between two faces flat against them (only the
+    edges over KINK_FLOOR are looked at: on a dense smooth mesh, none)."""
     fe, ef = mesh.face_edges, mesh.edge_faces
-    inner = ef[:, 1] >= 0
-    other = np.zeros(len(mesh.E))
-    rows = np.flatnonzero(inner)
+    rows = np.flatnonzero((ef[:, 1] >= 0) & (dihedral >= KINK_FLOOR))
+    other = np.zeros(len(rows))
     for side in (0, 1):  # the largest angle among the two other edges of each face beside the edge
         e3 = fe[ef[rows, side]]
-        other[rows] = np.maximum(other[rows], np.where(e3 == rows[:, None], -1.0, dihedral[e3]).max(axis=1))
-    return inner & (dihedral >= KINK_FLOOR) & (dihedral >= KINK_RATIO * other)
+        other = np.maximum(other, np.where(e3 == rows[:, None], -1.0, dihedral[e3]).max(axis=1))
+    kink = np.zeros(len(mesh.E), bool)
+    kink[rows[dihedral[rows] >= KINK_RATIO * other]] = True
+    return kink
 
 
 def off_the_facets(lines: list, mesh: TriMesh, dihedral: np.ndarray) -> tuple[list, int]:
