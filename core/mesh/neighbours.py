@@ -100,31 +100,44 @@ def sample_mask(n: int, fraction: float) -> np.ndarray:
 
 
 def spread_neighbourhoods(
-    V: np.ndarray, N: np.ndarray, k: int, fraction: float, *, chunk: int = 65536,
+    V: np.ndarray, N: np.ndarray, k: int, fraction: float, *, labels: np.ndarray | None = None,
+    chunk: int = 65536,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Each vertex and its ``k - 1`` nearest vertices among a sample of ``fraction`` of them.
+    """Each vertex and its ``k - 1`` nearest usable vertices among a sample of ``fraction`` of them.
 
     The same k points then span a radius 1/sqrt(fraction) times wider than the k nearest: a
     degree-4 jet's third derivatives carry the positions' rounding divided by about r^3 sqrt(k),
     so the rounding's effect drops by fraction^-1.5 at the same cost per fit. Candidates whose
     vertex normal ``N`` turns more than 60 degrees from the centre's (the other sheet of a thin
-    part, the far side of a sharp crease, which the k-d tree does not see) are not used.
+    part, the far side of a sharp crease, which the k-d tree does not see) are not used, nor,
+    with ``labels`` (n,) (connected parts), candidates of another part; a part too small to
+    give 4 k samples takes all its vertices into the sample.
 
     Returns ``(idx, valid)`` as :func:`ring_neighbourhoods` does.
     """
     n = len(V)
-    sample = np.flatnonzero(sample_mask(n, fraction))
+    keep = sample_mask(n, fraction)
+    if labels is not None:
+        small = np.bincount(labels)[labels] * fraction < 4 * k
+        keep |= small
+    sample = np.flatnonzero(keep)
     if len(sample) < k:
         raise ValueError(f"a sample of {len(sample)} vertices cannot give {k} neighbours")
     tree = cKDTree(V[sample])
     idx = np.empty((n, k), dtype=np.int64)
     valid = np.empty((n, k), dtype=bool)
 
+    spare = min(len(sample), (3 * (k - 1)) // 2)  # half as many again, for those left out
+
     def block(sl: slice):
-        _, j = tree.query(V[sl], k - 1)
+        _, j = tree.query(V[sl], spare)
         nb = sample[j]
         own = np.arange(sl.start, sl.stop)[:, None]
         ok = (nb != own) & (np.einsum("ijc,ic->ij", N[nb], N[sl]) > FACING)
+        if labels is not None:
+            ok &= labels[nb] == labels[sl, None]
+        first = np.argsort(~ok, axis=1, kind="stable")[:, : k - 1]  # the nearest usable ones
+        nb, ok = np.take_along_axis(nb, first, axis=1), np.take_along_axis(ok, first, axis=1)
         return np.concatenate([own, np.where(ok, nb, own)], axis=1), np.concatenate(
             [np.ones((len(own), 1), bool), ok], axis=1)
 

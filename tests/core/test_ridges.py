@@ -276,3 +276,24 @@ def test_facet_kinks_are_the_facet_corners_and_carry_no_lines():
     Vs, Fs = shapes.ellipsoid(20_000)
     ms = prepare_mesh(Vs, Fs)
     assert not kink_edges(ms, dihedral_angles(ms)[0]).any()  # a smooth surface has no kinks
+
+
+def test_float32_wide_fits_do_not_reach_across_a_gap():
+    """The wide neighbourhoods of float32 meshes come from a k-d tree, which does not see the
+    mesh: a second layer 3.6 h outside the big ellipsoid's tip (a copy of its cap, facing the same
+    way, as a shell or a cloth over it would) lent the tip's fits its vertices and broke the
+    ridge there. Candidates from another connected part are not used; the nearest usable ones
+    take their place."""
+    V, F = shapes.ellipsoid(400_000, *ABC)
+    cap = V[:, 0] > 0.97
+    fc = F[cap[F].all(axis=1)]
+    keep = np.unique(fc)
+    remap = np.full(len(V), -1)
+    remap[keep] = np.arange(len(keep)) + len(V)
+    Vc = np.vstack([V, V[keep] * 1.01]).astype(np.float32).astype(np.float64)
+    res = extract_feature_lines(Vc, np.vstack([F, remap[fc]]))
+    assert res.settings["float32_sample"] < 1.0
+    inner = [ln for ln in res.lines if np.all(np.sum((ln.points / ABC) ** 2, axis=1) < 1.005)]
+    assert [(ln.kind, ln.closed) for ln in inner] == [("ridge", True)], [(ln.kind, ln.closed) for ln in inner]
+    plane = np.abs(inner[0].points[:, 2]).mean() / res.h
+    assert plane <= 0.03, plane
