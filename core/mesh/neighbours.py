@@ -101,7 +101,7 @@ def sample_mask(n: int, fraction: float) -> np.ndarray:
 
 def spread_neighbourhoods(
     V: np.ndarray, N: np.ndarray, k: int, fraction: float, *, labels: np.ndarray | None = None,
-    chunk: int = 65536,
+    chunk: int = 16384,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Each vertex and its ``k - 1`` nearest usable vertices among a sample of ``fraction`` of them.
 
