@@ -120,8 +120,8 @@ def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
     Rows of the same unmoved line do not conflict: consecutive points of a traced line often
     sit on edges around one vertex, and their falloffs differ by the falloff's slope, not by a
     contradiction (counting them raised each group of such points to its neighbour's value, one
-    vertex further per pass: a stair that stopped after the last pass with a 1.8 h step between
-    two points 0.2 h apart, which tore the rocker arm). A moved row still drags the anchor rows
+    vertex further per pass: a stair that stopped after the last pass with a 2.9 -> 1.2 h step
+    between two points 0.2 h apart, which tore the rocker arm). A moved row still drags the anchor rows
     of its own line that share its vertex."""
     p = len(idx)
     want = np.where(moved[:, None], disp, offset)

@@ -238,13 +238,14 @@ def extremality_scale(mesh: TriMesh, neighbours: int = 40, sample: int = 4096) -
     at ``sample`` vertices spread over the index range, each on its ``neighbours`` nearest
     vertices: cheap at any size (no fit of the whole mesh). 0 when no fit is valid."""
     V, n = mesh.V, mesh.n_vertices
+    ref = mesh.referenced()
     rows = np.unique(np.linspace(0, n - 1, min(sample, n)).astype(np.int64))
-    rows = rows[mesh.referenced()[rows]]
+    rows = rows[ref[rows]]
     k = min(neighbours, n)
     if len(rows) == 0 or k < MIN_NEIGHBOURS:
         return 0.0
     _, idx = cKDTree(V).query(V[rows], k)
-    q, _, ok = _fit_rows(V, mesh.vertex_normals(), idx, np.ones(idx.shape, bool), rows, mesh.referenced())
+    q, _, ok = _fit_rows(V, mesh.vertex_normals(), idx, np.ones(idx.shape, bool), rows, ref)
     if not ok.any():
         return 0.0
     return max(float(np.median(np.abs(q["e1"][ok]))), float(np.median(np.abs(q["e2"][ok])))) * mesh.h**2

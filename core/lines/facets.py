@@ -2,7 +2,8 @@
 
 A cylinder, cone or fillet made of flat facets bends only at the facet edges: each is a kink
 of a few degrees between two flat faces. Once the tessellation is fine against the jet fits'
-radius (the shared CAD solid subdivided to 100k vertices: facets 6 h wide), the fits resolve
+radius (the CAD solid of tests/blender/test_cad_solid.py subdivided to 106k vertices: facets
+6 h wide), the fits resolve
 every kink, and a smooth ridge runs along each one (48 ridges on a 48-sided boss), although
 the face is one smooth cylinder. Such a kink is an interior edge whose dihedral angle is at
 least ``KINK_FLOOR`` degrees and ``KINK_RATIO`` times that of every other edge of its two
