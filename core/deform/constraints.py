@@ -19,6 +19,7 @@ from scipy.spatial import cKDTree
 
 from ..errors import CrestlineError
 from ..linalg.cache import SameInputs
+from ..linalg.rows import row_norms
 from ..lines.binding import bind_to_surface, edge_rows, valid_bindings
 from ..validation import as_indices, as_points
 from .junctions import JUNCTION_LENGTH, junction_displacements
@@ -88,18 +89,21 @@ def constraints_from_curves(
     warnings: list[str] = []
     rows = _ROWS.get((V, F, edges, t, rest, float(h), mesh_keys),
                      lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
-    moved = np.linalg.norm(position - rest, axis=1) > moved_tol * h
-    idx, w = rows.idx.copy(), rows.w.copy()
+    moved = row_norms(position - rest) > moved_tol * h
+    far = rows.far
+    idx, w = (rows.idx.copy(), rows.w.copy()) if len(far) else (rows.idx, rows.w)  # read-only unless rows change
     # a bound point asks its surface point to move by its own displacement: target =
     # C V + (position - rest). Equal to ``position`` when rest == C V, and immune to the float32
     # rounding of stored rest positions and t (a pure translation stays exact).
-    targets = position.copy()
     on = rows.on_surface
-    targets[on] = rows.surface[on] + (position[on] - rest[on])
+    if rows.all_on_surface:
+        targets = rows.surface + (position - rest)
+    else:
+        targets = position.copy()
+        targets[on] = rows.surface[on] + (position[on] - rest[on])
     nproj = int((~rows.bound).sum())
     if nproj:
         dist = rows.rest_distance
-        far = rows.far
         if len(far):  # drawn points pull the surface to where they are
             _, fp, bp, dp = bind_to_surface(V, F, position[far])
             idx[far], w[far] = fp, bp
@@ -130,8 +134,14 @@ def constraints_from_curves(
         d, _ = cKDTree(centres).query(V, distance_upper_bound=roi_distance * h)
         fixed |= ~np.isfinite(d)
     # a constraint that only touches pinned vertices carries no information
-    touches_free = np.any(~fixed[idx] & (w != 0), axis=1)
-    keep &= touches_free
+    if fixed.any() or len(far):
+        keep &= np.any(~fixed[idx] & (w != 0), axis=1)
+    else:
+        keep &= rows.weighted
+    if keep.all():
+        return CurveConstraints(idx=idx, w=w, targets=targets, moved=moved, fixed=np.flatnonzero(fixed),
+                                n_projected=nproj, n_moved=int(moved.sum()), projected=~rows.bound, n_follow=n_follow,
+                                warnings=warnings)
     return CurveConstraints(idx=idx[keep], w=w[keep], targets=targets[keep], moved=moved[keep],
                             fixed=np.nonzero(fixed)[0], n_projected=nproj, n_moved=int(moved.sum()),
                             projected=~rows.bound, n_follow=n_follow, warnings=warnings)
@@ -148,6 +158,8 @@ class _BindingRows:
     surface: np.ndarray  # (p, 3) C V of those rows
     far: np.ndarray  # (f,) unbound points whose rest is off the surface: projected from their position
     rest_distance: np.ndarray  # (u - f,) how far the unbound, on-surface rests were from it
+    all_on_surface: bool  # on_surface everywhere
+    weighted: np.ndarray  # (p,) bool: the row has a non-zero weight (every row but far ones)
 
 
 _ROWS = SameInputs()  # the last bindings' rows: the live preview repeats them on every edit
@@ -175,7 +187,7 @@ def _binding_rows(V, F, edges, t, rest, h, mesh_keys) -> _BindingRows:
         surface[ui[on]] = np.einsum("ij,ijk->ik", br[on], V[fr[on]])
         on_surface[ui[on]] = True
         far, dist = ui[~on], dr[on]
-    out = _BindingRows(bound, idx, w, on_surface, surface, far, dist)
-    for a in (out.bound, out.idx, out.w, out.on_surface, out.surface, out.far, out.rest_distance):
+    out = _BindingRows(bound, idx, w, on_surface, surface, far, dist, bool(on_surface.all()), np.any(w != 0, axis=1))
+    for a in (out.bound, out.idx, out.w, out.on_surface, out.surface, out.far, out.rest_distance, out.weighted):
         a.flags.writeable = False  # shared between calls
     return out

@@ -31,6 +31,7 @@ import scipy.sparse as sp
 from scipy.sparse import csgraph
 
 from ..errors import OptionError, SolverError
+from ..linalg.rows import row_norms
 from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import face_edges, vertex_adjacency
@@ -157,7 +158,7 @@ class _Base:
 
     def constraint_error(self, X: np.ndarray, targets: np.ndarray) -> np.ndarray:
         """Per-constraint distance |C X - c| (p,)."""
-        return np.linalg.norm(self.C @ X - targets, axis=1)
+        return row_norms(self.C @ X - targets)
 
 
 class LaplacianDeformer(_Base):

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from ..linalg.cache import SameInputs
+from ..linalg.rows import row_norms
 
 __all__ = ["JUNCTION_RADIUS", "JUNCTION_LENGTH", "Junctions", "junction_displacements"]
 
@@ -70,26 +71,62 @@ def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[n
     return d[pick, cols], idx[pick, cols]
 
 
-def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length):
-    """(p, 3) offsets: every anchor of a line with junctions takes its nearest junction's source
-    displacement (along the line) times the cosine falloff; (p,) bool points that moved."""
-    p = len(rest)
-    offset = np.zeros((p, 3))
+def _falloff_plan(rest, curves, anchor, is_j, closed, h, length) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(points, falloff, junction point) of every anchor of a line with junctions: its nearest
+    junction along the line and the cosine falloff of the arc length to it. Positions of the
+    moved points do not enter, so the live preview reuses the plan while the moved set is the same."""
+    pts_all, fall_all, src_all = [], [], []
     for c in np.unique(curves[is_j]):  # one pass per line that meets a moved one
         pts = np.flatnonzero((curves == c) & anchor)
         cl = bool(closed[c]) if closed is not None and c < len(closed) else False
         s, total = _arc_length(rest[pts], cl and len(pts) == int((curves == c).sum()))
         jl = np.flatnonzero(is_j[pts])
         dist, k = _along(s, s[jl], total, cl)
-        fall = np.where(dist < length * h, 0.5 * (1.0 + np.cos(np.pi * np.minimum(dist / (length * h), 1.0))), 0.0)
-        offset[pts] = fall[:, None] * src[pts[jl]][k]
+        pts_all.append(pts)
+        fall_all.append(np.where(dist < length * h,
+                                 0.5 * (1.0 + np.cos(np.pi * np.minimum(dist / (length * h), 1.0))), 0.0))
+        src_all.append(pts[jl][k])
+    if not pts_all:
+        return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+    return np.concatenate(pts_all), np.concatenate(fall_all), np.concatenate(src_all)
+
+
+_PLANS = [SameInputs() for _ in range(4)]  # one falloff plan per junction pass (live preview)
+
+
+def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length, plan_cache=None):
+    """(p, 3) offsets: every anchor of a line with junctions takes its nearest junction's source
+    displacement (along the line) times the cosine falloff."""
+    args = (rest, curves, anchor, is_j, closed, h, length)
+    compute = lambda: _falloff_plan(*args)  # noqa: E731
+    pts, fall, j = compute() if plan_cache is None else plan_cache.get(args, compute)
+    offset = np.zeros((len(rest), 3))
+    offset[pts] = fall[:, None] * src[j]
     return offset
 
 
-def _row_vertices(idx: np.ndarray, w: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(vertex, row) of every non-zero entry of the constraint rows."""
+@dataclass(frozen=True)
+class _Entries:
+    """The non-zero entries of the constraint rows: (vertex, row) of each, and those on a vertex
+    that another row also uses (the only entries that can conflict) with compact row numbers."""
+
+    rv: np.ndarray  # (e,) vertex of every entry
+    rr: np.ndarray  # (e,) its row
+    rows: np.ndarray  # (r,) the rows with an entry on a shared vertex
+    sv: np.ndarray  # (s,) vertex of every shared entry
+    sr: np.ndarray  # (s,) its row, as an index into ``rows``
+
+
+def _row_vertices(idx: np.ndarray, w: np.ndarray) -> _Entries:
     used = w != 0
-    return idx[used], np.repeat(np.arange(len(idx)), used.sum(axis=1))
+    rv, rr = idx[used], np.repeat(np.arange(len(idx)), used.sum(axis=1))
+    first = np.full(int(idx.max()) + 1, len(idx), np.int64)
+    np.minimum.at(first, rv, rr)
+    last = np.full(len(first), -1, np.int64)
+    np.maximum.at(last, rv, rr)
+    shared = first[rv] != last[rv]
+    rows, sr = np.unique(rr[shared], return_inverse=True)
+    return _Entries(rv, rr, rows, rv[shared], sr.reshape(-1))
 
 
 _ROW_VERTICES = SameInputs()
@@ -98,7 +135,8 @@ _ROW_VERTICES = SameInputs()
 def _shares_vertex_with_moved(idx: np.ndarray, w: np.ndarray, moved: np.ndarray) -> bool:
     """Whether an anchor's constraint row shares a mesh vertex with a moved point's row (the only
     way an anchor conflicts with a handle when no anchor lies within the junction radius)."""
-    rv, rr = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    e = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    rv, rr = e.rv, e.rr
     on_moved = np.zeros(int(idx.max()) + 1, bool)
     on_moved[rv[moved[rr]]] = True
     return bool(np.any(on_moved[rv] & ~moved[rr]))
@@ -124,21 +162,25 @@ def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
     between two points 0.2 h apart, which tore the rocker arm). A moved row still drags the anchor rows
     of its own line that share its vertex."""
     p = len(idx)
-    want = np.where(moved[:, None], disp, offset)
-    size = np.linalg.norm(want, axis=1)
-    rv, rr = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    out, target = np.zeros(p, bool), np.zeros((p, 3))
+    e = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    R, rv, rr = e.rows, e.sv, e.sr  # a row alone on its vertices never conflicts: only the shared entries
+    if not len(R):
+        return out, target
+    mv = moved[R]
+    want = np.where(mv[:, None], disp[R], offset[R])
+    size = row_norms(want)
+    cur = curves[R]
     n = int(idx.max()) + 1
     b1 = _largest_per_vertex(rv, rr, size, n)[rv]
-    other = curves[rr] != curves[b1]  # entries whose line is not that of their vertex's largest row
+    other = cur[rr] != cur[b1]  # entries whose line is not that of their vertex's largest row
     b2 = _largest_per_vertex(rv[other], rr[other], size, n)[rv]  # the largest row of another line
-    b = np.where(other | moved[b1], b1, b2)
+    b = np.where(other | mv[b1], b1, b2)
     has = b >= 0
     b = np.where(has, b, rr)
-    bad = has & (~moved[rr]) & (size[b] > size[rr]) & (np.linalg.norm(want[b] - want[rr], axis=1) > 1e-6 * h)
-    out = np.zeros(p, bool)
-    out[rr[bad]] = True
-    target = np.zeros((p, 3))
-    target[rr[bad]] = want[b[bad]]
+    bad = has & (~mv[rr]) & (size[b] > size[rr]) & (row_norms(want[b] - want[rr]) > 1e-6 * h)
+    out[R[rr[bad]]] = True
+    target[R[rr[bad]]] = want[b[bad]]
     return out, target
 
 
@@ -167,17 +209,25 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     src[is_j] = disp[hi[near_k[is_j]]]
     offset = np.zeros((p, 3))
     shared = np.zeros(p, bool)
+    can_conflict = len(_ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w)).rows) > 0
     for k in range(passes):  # pass 0 always runs: it adds the rows that share a vertex with a handle
-        conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h, curves)
+        if can_conflict:
+            conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h, curves)
+        else:  # no mesh vertex carries two rows: nothing conflicts, one pass
+            conf, target = np.zeros(p, bool), src
         shared |= conf & ~is_j
-        new = conf & ~(is_j & (np.linalg.norm(src - target, axis=1) <= 1e-6 * h))
+        c = np.flatnonzero(conf)  # new: a conflict that is not a junction with that same source
+        new = ~(is_j[c] & (row_norms(src[c] - target[c]) <= 1e-6 * h))
         if k > 0 and not new.any():
             break
         is_j |= conf
         src[conf] = target[conf]
-        offset = _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length)
+        offset = _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length,
+                                      _PLANS[k] if k < len(_PLANS) else None)
+        if not can_conflict:
+            break
     moved_curve = np.zeros(curves.max() + 1, bool)
     moved_curve[curves[moved]] = True
-    follow = np.linalg.norm(offset, axis=1) > 0
+    follow = row_norms(offset) > 0
     bent = np.unique(curves[follow])
     return Junctions(offset, int(follow.sum()), int((~moved_curve[bent]).sum()), int(shared.sum()))

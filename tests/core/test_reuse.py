@@ -65,3 +65,29 @@ def test_repeated_deformations_equal_fresh_ones_when_the_mesh_bindings_or_moved_
             fresh = deform_to_curves(c["V"], F, cache=FactorCache(), **kw)
             assert np.array_equal(got.X, fresh.X), method
             assert got.warnings == fresh.warnings and got.n_handles == fresh.n_handles
+
+
+def test_junction_plans_reused_across_edits_equal_fresh_ones():
+    """The falloff plan and shared-vertex entries are kept while the rest, rows and moved set
+    repeat (the live preview); the offsets of each edit must still be those of a fresh solve,
+    including where rows share mesh vertices (conflicts) and where none do (one pass)."""
+    from core.deform import junctions as J
+
+    rng = np.random.default_rng(3)
+    p = 240
+    curves = np.repeat(np.arange(6), p // 6)
+    rest = np.cumsum(rng.normal(scale=0.3, size=(p, 3)), axis=0)
+    moved = curves == 2
+    for idx in (rng.integers(0, 150, (p, 3)), np.arange(3 * p).reshape(p, 3)):  # shared vertices, none
+        w = rng.random((p, 3))
+        reused = []
+        for _ in range(3):
+            position = rest + moved[:, None] * rng.normal(size=(p, 3))
+            got = J.junction_displacements(rest, position, idx, w, moved, curves, None, 0.5)
+            for c in (J._PLANS + [J._ROW_VERTICES, J._NEAR]):
+                c.clear()
+            fresh = J.junction_displacements(rest, position, idx, w, moved, curves, None, 0.5)
+            assert np.array_equal(got.offset, fresh.offset)
+            assert (got.n_points, got.n_lines, got.n_shared) == (fresh.n_points, fresh.n_lines, fresh.n_shared)
+            reused.append(got.offset)
+        assert got.n_points > 0 and not np.array_equal(reused[0], reused[1])  # the edits differ and bend lines
