@@ -83,11 +83,11 @@ def read_vertices(me: bpy.types.Mesh) -> np.ndarray:
     return co.reshape(-1, 3).astype(np.float64)
 
 
-_POLY_SIZES: dict[int, tuple[tuple, np.ndarray]] = {}  # mesh pointer -> (layout signature, corner counts)
+_POLY_SIZES: dict[int, tuple[tuple, np.ndarray, str]] = {}  # mesh pointer -> (layout signature, corner counts, key)
 
 
-def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
-    """Corner vertices (L,) and corner counts (P,) of every polygon.
+def _read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray, str]:
+    """Corner vertices (L,) int32, corner counts (P,) and the topology key (``topology_key``).
 
     The corner counts come from ``polygons.loop_start``, which Blender has no bulk reader for
     (1.2 ms at 31k quads, the live preview reads them on every edit); they are reused while the
@@ -98,21 +98,30 @@ def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
     if lv is None:  # older or future layouts: the (slower) loop API
         lv = np.empty(nl, dtype=np.int32)
         me.loops.foreach_get("vertex_index", lv)
+    lv = np.ascontiguousarray(lv, np.int32)
+    lv_crc = zlib.crc32(lv)  # CRCs of the buffers themselves: no copies
     ev = _attr_array(me.attributes, ".edge_verts", len(me.edges), 2, np.int32, "value")
-    sig = None if ev is None else (len(me.vertices), len(me.polygons), nl, len(me.edges),
-                                   zlib.crc32(lv.tobytes()), zlib.crc32(ev.tobytes()))
+    sig = None if ev is None else (len(me.vertices), len(me.polygons), nl, len(me.edges), lv_crc,
+                                   zlib.crc32(np.ascontiguousarray(ev)))
     got = _POLY_SIZES.get(me.as_pointer())
     if sig is not None and got is not None and got[0] == sig:
-        tot = got[1]
-    else:
-        start = np.empty(len(me.polygons), dtype=np.int32)
-        me.polygons.foreach_get("loop_start", start)
-        tot = np.diff(np.append(start, nl)).astype(np.int64)
-        if sig is not None:
-            if len(_POLY_SIZES) >= 8:
-                _POLY_SIZES.clear()
-            tot.flags.writeable = False
-            _POLY_SIZES[me.as_pointer()] = (sig, tot)
+        return lv, got[1], got[2]
+    start = np.empty(len(me.polygons), dtype=np.int32)
+    me.polygons.foreach_get("loop_start", start)
+    tot = np.diff(np.append(start, nl)).astype(np.int64)
+    h = zlib.crc32(np.ascontiguousarray(tot, np.int32), lv_crc)
+    topo = f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
+    if sig is not None:
+        if len(_POLY_SIZES) >= 8:
+            _POLY_SIZES.clear()
+        tot.flags.writeable = False
+        _POLY_SIZES[me.as_pointer()] = (sig, tot, topo)
+    return lv, tot, topo
+
+
+def read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
+    """Corner vertices (L,) and corner counts (P,) of every polygon (see ``_read_polygons``)."""
+    lv, tot, _ = _read_polygons(me)
     return lv.astype(np.int64), tot
 
 
@@ -138,7 +147,7 @@ def _triangulated(topo: str, lv: np.ndarray, tot: np.ndarray) -> tuple[np.ndarra
     on every edit); the arrays are shared, read-only."""
     got = _TRIANGULATED.get(topo)
     if got is None:
-        F, src = triangulate_polygons(lv, tot)
+        F, src = triangulate_polygons(lv.astype(np.int64), tot)
         F.flags.writeable = False
         src.flags.writeable = False
         if len(_TRIANGULATED) >= 4:
@@ -147,21 +156,14 @@ def _triangulated(topo: str, lv: np.ndarray, tot: np.ndarray) -> tuple[np.ndarra
     return got
 
 
-def _topology_hash(me, lv: np.ndarray, tot: np.ndarray) -> str:
-    h = zlib.crc32(lv.astype(np.int32).tobytes())
-    h = zlib.crc32(tot.astype(np.int32).tobytes(), h)
-    return f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
-
-
 def read_mesh(me: bpy.types.Mesh, *, with_polygons: bool = False):
     """V (n, 3), fan-triangulated F (m, 3) and the topology key, from one read; with
     ``with_polygons`` also the polygons (``core.Polygons``) and each triangle's polygon."""
-    lv, tot = read_polygons(me)
-    topo = _topology_hash(me, lv, tot)
+    lv, tot, topo = _read_polygons(me)
     F, tri_src = _triangulated(topo, lv, tot)
     out = (read_vertices(me), F, topo)
     if with_polygons:
-        out = (*out, Polygons(lv, tot), tri_src)
+        out = (*out, Polygons(lv.astype(np.int64), tot), tri_src)
     return out
 
 
@@ -183,8 +185,7 @@ def read_triangles(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray]:
 
 def topology_key(me: bpy.types.Mesh) -> str:
     """A short hash of the vertex count and polygon corners: changes when the topology changes."""
-    lv, tot = read_polygons(me)
-    return _topology_hash(me, lv, tot)
+    return _read_polygons(me)[2]
 
 
 def topology_modifiers(obj: bpy.types.Object) -> list[str]:

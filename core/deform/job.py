@@ -15,7 +15,7 @@ from ..errors import CrestlineError, NoLinesError, OptionError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache, SameInputs
 from ..linalg.solvers import array_key
 from ..lines.binding import edge_keys
-from ..mesh import corner_angles, face_normal_dots, face_normals_areas
+from ..mesh import corner_angles, face_normal_dots_t, face_normals_areas
 from ..mesh.cleaning import SolverMesh, solver_mesh
 from ..validation import as_indices, as_points, as_triangles, as_vertices
 from .constraints import constraints_from_curves
@@ -39,6 +39,8 @@ class _RestMesh:
     normals: np.ndarray  # (m, 3) rest face normals, for the fold-over count
     angles: np.ndarray  # (m, 3) rest corner angles (degrees)
     edge_keys: np.ndarray  # sorted edge keys of the usable triangles (binding checks)
+    faces_t: np.ndarray  # (3, m) the triangles and (3, m) their rest normals, transposed (fold-over count)
+    normals_t: np.ndarray
 
 
 _REST_CACHE: dict[str, _RestMesh] = {}
@@ -53,7 +55,9 @@ def _rest_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> _RestMesh:
         sm = solver_mesh(V, F, "the deformation")
         d = V[sm.F] - V[np.roll(sm.F, -1, axis=1)]
         h = float(np.mean(np.sqrt(np.einsum("mij,mij->mi", d, d))))
-        rest = _RestMesh(sm, h, face_normals_areas(V, sm.F)[0], corner_angles(V, sm.F), edge_keys(sm.F, len(V)))
+        N = face_normals_areas(V, sm.F)[0]
+        rest = _RestMesh(sm, h, N, corner_angles(V, sm.F), edge_keys(sm.F, len(V)),
+                         np.ascontiguousarray(sm.F.T), np.ascontiguousarray(N.T))
         if len(_REST_CACHE) > 4:
             _REST_CACHE.clear()
         _REST_CACHE[mesh_key] = rest
@@ -211,7 +215,8 @@ def deform_to_curves(
     err = deformer.constraint_error(X, cc.targets)
     # a preview step is not the result: its fold-overs are counted once the solve settles
     quality = {} if preview and method == "arap" else deformation_quality(
-        V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles, angles=angle_report)
+        V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles, angles=angle_report,
+        transposed=(rest_mesh.faces_t, rest_mesh.normals_t))
     if quality.get("foldovers"):
         # named by the rest shape (the points' rest positions, whose search tree the live preview keeps)
         where = _nearest_curves(V[F[quality["folded_faces"]]].mean(axis=1), rest, curve_of_point)
@@ -228,13 +233,14 @@ def deform_to_curves(
 
 def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *,
                         rest_normals: np.ndarray | None = None, rest_angles: np.ndarray | None = None,
-                        angles: bool = True) -> dict:
+                        angles: bool = True, transposed: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
     """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
     angle before and after, the largest change of any corner angle (degrees), the largest vertex
     move (in h), and the indices of the folded triangles. The rest mesh's normals and angles may
-    be passed in when known."""
+    be passed in when known, and ``transposed`` = (F.T, normals.T), contiguous."""
     N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
-    folded = _turned_over(N0, X, F)
+    Ft, Nt = (F.T, N0.T) if transposed is None else transposed
+    folded = _turned_over(Nt, X, Ft)
     if angles:
         a0 = corner_angles(V, F) if rest_angles is None else rest_angles
         a1 = corner_angles(X, F)
@@ -253,11 +259,11 @@ def _largest_move(X: np.ndarray, V: np.ndarray) -> float:
     return float(np.sqrt(np.max(D[:, 0] * D[:, 0] + D[:, 1] * D[:, 1] + D[:, 2] * D[:, 2], initial=0.0)))
 
 
-def _turned_over(N0: np.ndarray, X: np.ndarray, F: np.ndarray) -> np.ndarray:
-    """(m,) bool: the faces of (X, F) whose normal points against N0 (m, 3). Only the sign of
-    N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are not normalised (a
-    degenerate face, cross product 0, never counts)."""
-    return face_normal_dots(X, F, N0) < 0
+def _turned_over(Nt: np.ndarray, X: np.ndarray, Ft: np.ndarray) -> np.ndarray:
+    """(m,) bool: the faces (3, m) ``Ft`` of X whose normal points against the rest normals Nt
+    (3, m). Only the sign of N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are not
+    normalised (a degenerate face, cross product 0, never counts)."""
+    return face_normal_dots_t(X.T, Ft, Nt) < 0
 
 
 def _nearest_curves(P: np.ndarray, position, curve_of_point) -> list[int]:

@@ -113,8 +113,9 @@ class _Entries:
     rv: np.ndarray  # (e,) vertex of every entry
     rr: np.ndarray  # (e,) its row
     rows: np.ndarray  # (r,) the rows with an entry on a shared vertex
-    sv: np.ndarray  # (s,) vertex of every shared entry
+    sv: np.ndarray  # (s,) vertex of every shared entry, numbered 0 .. nv - 1 among the shared vertices
     sr: np.ndarray  # (s,) its row, as an index into ``rows``
+    nv: int  # shared vertices
 
 
 def _row_vertices(idx: np.ndarray, w: np.ndarray) -> _Entries:
@@ -126,7 +127,8 @@ def _row_vertices(idx: np.ndarray, w: np.ndarray) -> _Entries:
     np.maximum.at(last, rv, rr)
     shared = first[rv] != last[rv]
     rows, sr = np.unique(rr[shared], return_inverse=True)
-    return _Entries(rv, rr, rows, rv[shared], sr.reshape(-1))
+    verts, sv = np.unique(rv[shared], return_inverse=True)
+    return _Entries(rv, rr, rows, sv.reshape(-1), sr.reshape(-1), len(verts))
 
 
 _ROW_VERTICES = SameInputs()
@@ -171,7 +173,7 @@ def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
     want = np.where(mv[:, None], disp[R], offset[R])
     size = row_norms(want)
     cur = curves[R]
-    n = int(idx.max()) + 1
+    n = e.nv
     b1 = _largest_per_vertex(rv, rr, size, n)[rv]
     other = cur[rr] != cur[b1]  # entries whose line is not that of their vertex's largest row
     b2 = _largest_per_vertex(rv[other], rr[other], size, n)[rv]  # the largest row of another line

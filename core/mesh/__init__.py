@@ -14,6 +14,7 @@ from .elements import (
     face_cross_products,
     face_edges,
     face_normal_dots,
+    face_normal_dots_t,
     face_normals_areas,
     grow_rings,
     interior_vertices,
@@ -24,5 +25,5 @@ from .elements import (
 from .prepare import TriMesh, prepare_mesh, triangulate_polygons
 
 __all__ = ["TriMesh", "prepare_mesh", "triangulate_polygons", "corner_angles", "face_cross_products",
-           "face_normal_dots", "face_normals_areas", "face_edges",
+           "face_normal_dots", "face_normal_dots_t", "face_normals_areas", "face_edges",
            "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]

@@ -12,8 +12,8 @@ import scipy.sparse as sp
 
 from ..errors import CrestlineError
 
-__all__ = ["corner_angles", "face_cross_products", "face_normal_dots", "face_normals_areas", "face_edges",
-           "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
+__all__ = ["corner_angles", "face_cross_products", "face_normal_dots", "face_normal_dots_t", "face_normals_areas",
+           "face_edges", "chain_edges", "vertices_of", "interior_vertices", "submesh", "grow_rings", "vertex_adjacency"]
 
 
 CHUNK = 4096  # faces per block of elementwise work: its temporaries (32 KB a row) are reused from
@@ -43,13 +43,24 @@ def face_cross_products(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nd
 def face_normal_dots(V: np.ndarray, F: np.ndarray, N: np.ndarray) -> np.ndarray:
     """(m,) N_f . ((x1 - x0) x (x2 - x0)) per face, in blocks: its sign tells whether a face still
     faces along N."""
-    Vt = np.ascontiguousarray(np.asarray(V, float).T)
-    F = np.asarray(F)
-    out = np.empty(len(F))
-    for s in range(0, len(F), CHUNK):
-        cx, cy, cz = _block_cross(Vt, F[s:s + CHUNK])
-        n = N[s:s + CHUNK]
-        out[s:s + CHUNK] = n[:, 0] * cx + n[:, 1] * cy + n[:, 2] * cz
+    return face_normal_dots_t(np.asarray(V, float).T, np.asarray(F).T, np.asarray(N).T)
+
+
+def face_normal_dots_t(Vt: np.ndarray, Ft: np.ndarray, Nt: np.ndarray) -> np.ndarray:
+    """``face_normal_dots`` from the transposed arrays Vt (3, n), Ft (3, m) and Nt (3, m): rows
+    read contiguously (callers that repeat F and N, like the live preview, keep them transposed;
+    20 % faster than strided columns at 63k faces, the same products). One thread: on two, the
+    pool's start-up cost more than it saved at 63k faces (2.6 against 1.6 ms)."""
+    Vt, Ft, Nt = np.ascontiguousarray(Vt), np.ascontiguousarray(Ft), np.ascontiguousarray(Nt)
+    m = Ft.shape[1]
+    out = np.empty(m)
+    for s in range(0, m, CHUNK):
+        f = Ft[:, s:s + CHUNK]
+        p0, p1, p2 = Vt.take(f[0], axis=1), Vt.take(f[1], axis=1), Vt.take(f[2], axis=1)
+        u, w = p1 - p0, p2 - p0
+        n = Nt[:, s:s + CHUNK]
+        out[s:s + CHUNK] = (n[0] * (u[1] * w[2] - u[2] * w[1]) + n[1] * (u[2] * w[0] - u[0] * w[2])
+                            + n[2] * (u[0] * w[1] - u[1] * w[0]))
     return out
 
 
