@@ -22,7 +22,8 @@ WEIGHT_ATTR, LAMBDA_ATTR = "crest_smooth_weight", "crest_smooth_lambda"
 METHOD_ITEMS = [
     ("auto", "Auto", "Feature-Preserving on meshes of smooth patches meeting at sharp creases (CAD parts), "
                      "Plain Laplacian on meshes that bend everywhere (organic shapes, scans), where it is "
-                     "closer to the true surface; the report says which ran"),
+                     "closer to the true surface, with as many solves as cross-validation picks (a clean "
+                     "mesh is barely touched); the report says which ran"),
     ("bilateral", "Feature-Preserving", "Bilateral filtering of the face normals that never averages across a "
                                         "feature line or a crease, then the vertices follow (Zheng et al. 2011)"),
     ("ridge", "Keep Feature Lines", "Laplacian smoothing with the feature lines as soft constraints (Hu et al.)"),
@@ -48,7 +49,8 @@ SMOOTH_PROPS = dict(
                                  description="Weak pull of every vertex to its position (keeps the shape "
                                              "between lines; 0 = the paper's system)"),
     smooth_iterations=IntProperty(name="Iterations", default=10, min=1, max=200,
-                                  description="Solves, each from the previous result"),
+                                  description="Solves, each from the previous result (Auto picks its own "
+                                              "count for the Plain Laplacian)"),
     smooth_lines=EnumProperty(name="Lines", default="all", items=[
         ("all", "All Lines", "Every curve of the feature object constrains"),
         ("selected", "Selected Lines", "Only the selected curves of the feature object constrain")]),
@@ -105,6 +107,8 @@ class MESH_OT_crestline_smooth(BackgroundWork, SceneDefaults, bpy.types.Operator
             shape_keys.write_shape_key(mesh_obj, shape_keys.SMOOTH_KEY, res.X)
             chosen = {"bilateral": "Feature-Preserving", "laplacian": "Plain Laplacian"}.get(res.method, res.method)
             how = f"{chosen}{' (Auto)' if method == 'auto' else ''}"
+            if method == "auto" and res.method == "laplacian":
+                how += f", {res.iterations} solves by cross-validation"
             return [("INFO", f"{mesh_obj.name}: smoothed ({how}) with {int(keep.sum())} line points, "
                              f"{res.iterations} steps in {time.perf_counter() - t0:.2f} s ({res.backend})")]
 

@@ -42,7 +42,10 @@ def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
     if before <= NOISY_DIHEDRAL and not force:
         return None, info
     none = np.zeros((0, 2), np.int64)
-    res = smooth_keeping_lines(mesh.V, mesh.F, idx=none, w=np.zeros((0, 2)))
+    # the fixed 10 solves, not the cross-validated count: that minimises the positions' error, while
+    # the lines come from third derivatives, which want the smoother copy (noisy shared bunny:
+    # precision 0.84 against 0.87 with the 4 solves GCV picks)
+    res = smooth_keeping_lines(mesh.V, mesh.F, idx=none, w=np.zeros((0, 2)), cross_validate=False)
     after = crease_noise(dataclasses.replace(mesh, V=res.X))
     info.update(smoothed_dihedral_deg=after, smoothing_method=res.method)
     if not force and after * NOISE_DROP > before:

@@ -19,6 +19,7 @@ normal part of its umbrella vector; ``normal_shrink_fixed`` does so with the lin
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 
@@ -34,6 +35,7 @@ from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
 from ..progress import checkpoint, stage
 from ..validation import as_indices, as_points
+from .cross_validation import cross_validated_smoothing
 from .normal_filter import BENT_MAX, SIGMA_R, bent_fraction, denoise, filter_normals
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
@@ -213,6 +215,7 @@ def smooth_keeping_lines(
     filter_iterations: int = 40,
     sigma_r: float = SIGMA_R,
     barrier_lines: np.ndarray | None = None,
+    cross_validate: bool = True,
 ) -> SmoothResult:
     """Smooth a mesh while keeping its features; the feature lines (constraint rows ``idx``,
     ``w``) guide it.
@@ -220,7 +223,10 @@ def smooth_keeping_lines(
     ``method`` "auto" (default): "bilateral" on meshes of smooth patches meeting at sharp creases
     (CAD parts), "laplacian" on meshes whose filtered normals still bend everywhere (organic
     shapes, scans), told apart by normal_filter.bent_fraction of the bilateral filter's normals
-    (``BENT_MAX``); ``SmoothResult.method`` says which ran.
+    (``BENT_MAX``); ``SmoothResult.method`` says which ran. Auto's "laplacian" takes as many
+    solves as generalized cross-validation picks (cross_validation.py: no noise level needed; a
+    clean mesh gets one), ``SmoothResult.iterations`` says how many; ``iterations`` applies to
+    the named methods, and to Auto's with ``cross_validate`` False.
     "bilateral" (normal_filter.py): bilateral filtering of the face normals
     over ``filter_iterations`` steps of range width ``sigma_r``, never across an edge that one of
     the ``barrier_lines`` (c,) bool by line (e.g. the exact creases) lies on (a line with
@@ -307,15 +313,23 @@ def smooth_keeping_lines(
     C = rows_matrix(idx, w, n) if use_lines else None
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
     X = V0
+
+    def step(Y):  # one solve; linear in Y without line rows (the cross-validated path)
+        rhs = L.T @ (lv[:, None] * (L @ Y))
+        if use_lines:
+            rhs = rhs + C.T @ ((om**2)[:, None] * c)
+        if epsilon > 0:
+            rhs = rhs + epsilon**2 * Y
+        return sol.solve(rhs, key=key, x0=Y) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+
     with stage(0.8 if fallback else 0.0, 1.0):  # after the filter's 0-0.8 when Auto fell back
-        for it in range(iterations):
-            checkpoint(it / iterations)
-            rhs = L.T @ (lv[:, None] * (L @ X))
-            if use_lines:
-                rhs = rhs + C.T @ ((om**2)[:, None] * c)
-            if epsilon > 0:
-                rhs = rhs + epsilon**2 * X
-            X = sol.solve(rhs, key=key, x0=X) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+        if fallback and cross_validate:  # Auto on an organic mesh: as many plain Laplacian solves as GCV picks
+            X, iterations, _ = cross_validated_smoothing(
+                step, V0, lambda P: dataclasses.replace(mesh, V=P).vertex_normals())
+        else:
+            for it in range(iterations):
+                checkpoint(it / iterations)
+                X = step(X)
     loose = ~mesh.referenced()
     if loose.any():  # vertices in no face are not smoothed
         X = X.copy()

@@ -77,3 +77,30 @@ def test_selected_lines_and_per_line_weights(noisy_fandisk):
     bpy.ops.object.mode_set(mode="OBJECT")
     bpy.context.view_layer.objects.active = ob
     assert bpy.ops.mesh.crestline_smooth(smooth_lines="selected") == {"FINISHED"}
+
+
+def test_auto_on_a_noisy_scan_reports_the_cross_validated_solves(capsys):
+    """An organic mesh: Auto runs the plain Laplacian with the solve count cross-validation
+    picked (4 on the shared bunny with 0.3 h noise), says so, and lands closer to the clean
+    surface than the fixed 10 solves of the Plain Laplacian method."""
+    path = MESHES / "libigl_bunny.off"
+    if not path.exists():
+        pytest.skip("../shared/meshes is not present")
+    from samples.metrics import crease_band, denoise_errors, noisy
+
+    V, faces = read_mesh(path)
+    m = prepare_mesh(V, faces)
+    Vn, h = noisy(m.V, m.F, 0.3)
+    ob = mesh_object("Bunny", Vn, m.F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    bpy.context.view_layer.objects.active = ob
+    capsys.readouterr()
+    assert bpy.ops.mesh.crestline_smooth() == {"FINISHED"}
+    out = capsys.readouterr().out
+    assert "Plain Laplacian (Auto), " in out and " solves by cross-validation" in out, out
+    auto = key(ob, "Crestline Smooth").astype(float)
+    assert bpy.ops.mesh.crestline_smooth(smooth_method="laplacian") == {"FINISHED"}
+    plain = key(ob, "Crestline Smooth").astype(float)
+    band = crease_band(m.V, m.F)
+    a, p = (denoise_errors(X, m.V, m.F, band, h)["rms_h"] for X in (auto, plain))
+    assert a < 0.95 * p, (a, p)

@@ -183,11 +183,15 @@ def test_auto_smoothing_picks_the_method_closer_to_the_clean_surface(shape, expe
     E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
     runs = {k: smooth_keeping_lines(Vn, F, idx=E0, w=w0, method=k) for k in ("auto", "bilateral", "laplacian")}
     assert runs["auto"].method == expect
-    assert np.array_equal(runs["auto"].X, runs[expect].X)  # exactly that method's result
+    # exactly that method's result (the plain Laplacian with as many solves as cross-validation chose)
+    same = runs[expect] if expect == "bilateral" else smooth_keeping_lines(
+        Vn, F, idx=E0, w=w0, method="laplacian", iterations=runs["auto"].iterations)
+    assert np.array_equal(runs["auto"].X, same.X)
     band = crease_band(V, F)
     rms = {k: denoise_errors(r.X, V, F, band, h)["rms_h"] for k, r in runs.items()}
     other = "laplacian" if expect == "bilateral" else "bilateral"
     assert rms[expect] < rms[other], rms
+    assert rms["auto"] <= rms["laplacian"], rms
 
 
 def test_auto_smoothing_on_the_noisy_bunny_and_fandisk(shared_meshes):
@@ -201,3 +205,30 @@ def test_auto_smoothing_on_the_noisy_bunny_and_fandisk(shared_meshes):
         Vn, _ = noisy(m.V, m.F, 0.3)
         res = smooth_keeping_lines(Vn, m.F, idx=np.zeros((0, 2), int), w=np.zeros((0, 2)))
         assert res.method == expect, name
+
+
+def test_auto_on_organic_meshes_takes_the_solves_cross_validation_picks(shared_meshes):
+    """Auto's plain Laplacian takes as many solves as generalized cross-validation picks, so it
+    neither keeps the noise of a noisy scan nor smooths a clean one away: closer to the clean
+    surface than the fixed 10 solves at every noise level (bunny measured: sigma 0.3 h 0.113
+    against 0.123 h, 0.1 h 0.063 against 0.105, clean 0.030 against 0.102), and on an analytic
+    rounded box with 0.3 h noise (0.063 against 0.075 h: it wants more than 10)."""
+    from samples.meshfile import read_mesh
+    from samples.metrics import crease_band, denoise_errors, noisy
+
+    E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
+    V, faces = read_mesh(shared_meshes / "libigl_bunny.off")
+    m = prepare_mesh(V, faces)
+    box = prepare_mesh(*shapes.rounded_box(6000))
+    for mesh, sigma, most in ((m, 0.3, 0.95), (m, 0.1, 0.7), (m, 0.0, 0.4), (box, 0.3, 0.9)):
+        Vn, h = noisy(mesh.V, mesh.F, sigma) if sigma else (mesh.V, mesh.h)
+        band = crease_band(mesh.V, mesh.F)
+        auto = smooth_keeping_lines(Vn, mesh.F, idx=E0, w=w0)
+        plain = smooth_keeping_lines(Vn, mesh.F, idx=E0, w=w0, method="laplacian")
+        assert auto.method == "laplacian" and plain.iterations == 10
+        a, p = (denoise_errors(r.X, mesh.V, mesh.F, band, h)["rms_h"] for r in (auto, plain))
+        assert a <= most * p, (sigma, auto.iterations, a, p)
+        if sigma == 0:
+            assert auto.iterations <= 2  # a clean mesh is barely touched
+        if mesh is box:
+            assert auto.iterations > 10

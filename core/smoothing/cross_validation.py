@@ -1,0 +1,86 @@
+"""How much to smooth: the number of solves of a linear smoother chosen by generalized
+cross-validation (Craven & Wahba 1979), so no noise level has to be known or guessed.
+
+A linear smoother applied k times, X_k = S^k Y, is scored by
+
+    GCV(k) = mean_v r_v^2 / (1 - tr(S^k) / n)^2,    r_v = N_v . (Y_v - X_k,v),
+
+the residual along vertex normals N over the residual degrees of freedom. Its minimiser
+approaches that of the mean squared error to the unknown clean surface without knowing the
+noise's sigma. Only the normal part is scored: the noise of a scan (and the test noise) moves
+vertices off the surface, while the uniform Laplacian also slides them along it, which is no
+error. N are the normals of X_``NORMAL_STEP`` (the input's own are too noisy for that: on a
+rounded box with 0.3 h noise they let the tangential sliding stop GCV at 7 solves, RMS 0.083 h,
+where 26 give 0.061 h). tr(S^k) is estimated by Hutchinson's estimator, z^T S^k z over a few
+fixed Rademacher probes z carried along with the positions (``probe_count`` more columns in
+every solve). Measured with the plain Laplacian step (epsilon 1), sigma h normal noise, RMS
+distance to the clean surface in h (GCV's k, the best k in 1-30, 10 solves):
+
+    mesh                 sigma   GCV               best              10 solves
+    shared bunny         0.3     4 (0.1131)        5 (0.1127)        0.1234
+    shared bunny         0.1     1 (0.0626)        2 (0.0607)        0.1047
+    shared rocker arm    0.3     6 (0.0949)        8 (0.0940)        0.0950
+    shared fertility     0.3     8 (0.0874)        9 (0.0870)        0.0870
+    shared fertility     0.1     2 (0.0447)        3 (0.0418)        0.0563
+    rounded box, 6k      0.3     26 (0.0606)       30 (0.0597)       0.0749
+
+Steps stop ``PATIENCE`` steps after the best score so far (the score falls, then rises), and
+after ``NORMAL_STEP`` at the least (the first scores wait for those normals).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..progress import checkpoint
+
+__all__ = ["GCV_MAX_STEPS", "cross_validated_smoothing", "probe_count"]
+
+GCV_MAX_STEPS = 20  # the most solves Auto takes (scans: 1-8; only very smooth shapes want more)
+NORMAL_STEP = 10  # the normals that the residuals are measured along: those of X_10
+PATIENCE = 3
+
+
+def probe_count(n: int) -> int:
+    """Hutchinson probes for n vertices: one probe's relative error is at most sqrt(2 / tr(S^k))
+    (the eigenvalues of S^k lie in [0, 1]), so big meshes need one and small ones a few (6 below
+    10k vertices; each probe is one more column in every solve)."""
+    return int(np.clip(round(60000 / max(n, 1)), 1, 6))
+
+
+def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.ndarray,
+                              normals_of: Callable[[np.ndarray], np.ndarray], *, max_steps: int = GCV_MAX_STEPS,
+                              probes: int | None = None, seed: int = 0) -> tuple[np.ndarray, int, np.ndarray]:
+    """(X_k, k, scores): ``step`` (a linear map of (n, c) arrays, one smoothing solve) applied
+    k >= 1 times to Y (n, 3), k the minimiser of GCV(k) (module docstring); ``normals_of(X)``
+    gives unit vertex normals (n, 3) of a shape (zero rows are not scored); scores[j] is
+    GCV(j + 1)."""
+    n = len(Y)
+    probes = probe_count(n) if probes is None else probes
+    scored = np.any(normals_of(Y) != 0, axis=1)  # vertices with a normal (in a face)
+    m = max(int(scored.sum()), 1)
+    Z = np.random.default_rng(seed).choice([-1.0, 1.0], size=(n, probes))
+    Z[~scored] = 0.0
+    X, SZ, N = Y, Z, None
+    early: list[tuple[np.ndarray, float]] = []  # (X_k, 1 - tr(S^k) / m) until the normals are known
+    best, best_k, best_X, scores = np.inf, 0, Y, []
+    for k in range(1, max_steps + 1):
+        checkpoint(k / max_steps)
+        both = step(np.concatenate([X, SZ], axis=1))
+        X, SZ = both[:, :3], both[:, 3:]
+        early.append((X, 1.0 - float(np.mean(np.sum(Z * SZ, axis=0))) / m))
+        if N is None and k < min(NORMAL_STEP, max_steps):
+            continue
+        if N is None:
+            N = normals_of(X)
+        for Xk, dof in early:
+            r = np.einsum("ij,ij->i", Y - Xk, N)
+            scores.append(float(np.sum(r * r) / m) / max(dof, 1e-12) ** 2)
+            if scores[-1] < best:
+                best, best_k, best_X = scores[-1], len(scores), Xk
+        early = []
+        if len(scores) - best_k >= PATIENCE:
+            break
+    return best_X, best_k, np.array(scores)
