@@ -83,39 +83,39 @@ def read_vertices(me: bpy.types.Mesh) -> np.ndarray:
     return co.reshape(-1, 3).astype(np.float64)
 
 
-_POLY_SIZES: dict[int, tuple[tuple, np.ndarray, str]] = {}  # mesh pointer -> (layout signature, corner counts, key)
+_POLY_SIZES: dict[int, tuple] = {}  # mesh pointer -> (counts, corner vertices, edges, corner counts, key)
 
 
 def _read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray, str]:
     """Corner vertices (L,) int32, corner counts (P,) and the topology key (``topology_key``).
 
     The corner counts come from ``polygons.loop_start``, which Blender has no bulk reader for
-    (1.2 ms at 31k quads, the live preview reads them on every edit); they are reused while the
-    mesh's counts and the CRCs of its corner vertices and its edges are unchanged (another split
-    of the same corners into as many polygons would need other edges, or degenerate polygons)."""
+    (1.2 ms at 31k quads, the live preview reads them on every edit); they and the key are reused
+    while the mesh's counts, its corner vertices and its edges equal those of the last read
+    (compared, 0.2 ms at 126k quads where their CRCs took 2 ms; another split of the same corners
+    into as many polygons would need other edges, or degenerate polygons)."""
     nl = len(me.loops)
     lv = _attr_array(me.attributes, ".corner_vert", nl, 1, np.int32, "value")
     if lv is None:  # older or future layouts: the (slower) loop API
         lv = np.empty(nl, dtype=np.int32)
         me.loops.foreach_get("vertex_index", lv)
     lv = np.ascontiguousarray(lv, np.int32)
-    lv_crc = zlib.crc32(lv)  # CRCs of the buffers themselves: no copies
     ev = _attr_array(me.attributes, ".edge_verts", len(me.edges), 2, np.int32, "value")
-    sig = None if ev is None else (len(me.vertices), len(me.polygons), nl, len(me.edges), lv_crc,
-                                   zlib.crc32(np.ascontiguousarray(ev)))
+    counts = (len(me.vertices), len(me.polygons), nl, len(me.edges))
     got = _POLY_SIZES.get(me.as_pointer())
-    if sig is not None and got is not None and got[0] == sig:
-        return lv, got[1], got[2]
+    if (ev is not None and got is not None and got[0] == counts and np.array_equal(got[1], lv)
+            and np.array_equal(got[2], ev)):
+        return lv, got[3], got[4]
     start = np.empty(len(me.polygons), dtype=np.int32)
     me.polygons.foreach_get("loop_start", start)
     tot = np.diff(np.append(start, nl)).astype(np.int64)
-    h = zlib.crc32(np.ascontiguousarray(tot, np.int32), lv_crc)
+    h = zlib.crc32(np.ascontiguousarray(tot, np.int32), zlib.crc32(lv))
     topo = f"{len(me.vertices)}:{len(me.polygons)}:{h:08x}"
-    if sig is not None:
+    if ev is not None:
         if len(_POLY_SIZES) >= 8:
             _POLY_SIZES.clear()
         tot.flags.writeable = False
-        _POLY_SIZES[me.as_pointer()] = (sig, tot, topo)
+        _POLY_SIZES[me.as_pointer()] = (counts, lv.copy(), np.array(ev), tot, topo)
     return lv, tot, topo
 
 

@@ -71,9 +71,10 @@ def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[n
     return d[pick, cols], idx[pick, cols]
 
 
-def _falloff_plan(rest, curves, anchor, is_j, closed, h, length) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(points, falloff, junction point) of every anchor of a line with junctions: its nearest
-    junction along the line and the cosine falloff of the arc length to it. Positions of the
+def _falloff_plan(rest, curves, anchor, is_j, closed, h, length) -> tuple[np.ndarray, np.ndarray]:
+    """(p,) falloff and (p,) junction point of every point: for the anchors of a line with
+    junctions the cosine falloff of the arc length to its nearest junction along the line and
+    that junction, for the others 0 and the point itself. Positions of the
     moved points do not enter, so the live preview reuses the plan while the moved set is the same."""
     pts_all, fall_all, src_all = [], [], []
     for c in np.unique(curves[is_j]):  # one pass per line that meets a moved one
@@ -86,9 +87,11 @@ def _falloff_plan(rest, curves, anchor, is_j, closed, h, length) -> tuple[np.nda
         fall_all.append(np.where(dist < length * h,
                                  0.5 * (1.0 + np.cos(np.pi * np.minimum(dist / (length * h), 1.0))), 0.0))
         src_all.append(pts[jl][k])
-    if not pts_all:
-        return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
-    return np.concatenate(pts_all), np.concatenate(fall_all), np.concatenate(src_all)
+    fall, src = np.zeros(len(rest)), np.arange(len(rest))  # as full arrays: the offsets are one gather
+    if pts_all:
+        pts = np.concatenate(pts_all)
+        fall[pts], src[pts] = np.concatenate(fall_all), np.concatenate(src_all)
+    return fall, src
 
 
 _PLANS = [SameInputs() for _ in range(4)]  # one falloff plan per junction pass (live preview)
@@ -99,10 +102,8 @@ def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length, pla
     displacement (along the line) times the cosine falloff."""
     args = (rest, curves, anchor, is_j, closed, h, length)
     compute = lambda: _falloff_plan(*args)  # noqa: E731
-    pts, fall, j = compute() if plan_cache is None else plan_cache.get(args, compute)
-    offset = np.zeros((len(rest), 3))
-    offset[pts] = fall[:, None] * src[j]
-    return offset
+    fall, j = compute() if plan_cache is None else plan_cache.get(args, compute)
+    return fall[:, None] * src[j]
 
 
 @dataclass(frozen=True)
@@ -153,7 +154,7 @@ def _largest_per_vertex(rv: np.ndarray, rr: np.ndarray, size: np.ndarray, n: int
     return best
 
 
-def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
+def _vertex_conflicts(e: _Entries, moved, disp, offset, h, curves):
     """Anchor rows that share a vertex with a row asking for a larger, different displacement:
     (p,) bool, and the displacement each should take (that of the vertex's largest row).
 
@@ -163,9 +164,8 @@ def _vertex_conflicts(idx, w, moved, disp, offset, h, curves):
     vertex further per pass: a stair that stopped after the last pass with a 2.9 -> 1.2 h step
     between two points 0.2 h apart, which tore the rocker arm). A moved row still drags the anchor rows
     of its own line that share its vertex."""
-    p = len(idx)
+    p = len(moved)
     out, target = np.zeros(p, bool), np.zeros((p, 3))
-    e = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
     R, rv, rr = e.rows, e.sv, e.sr  # a row alone on its vertices never conflicts: only the shared entries
     if not len(R):
         return out, target
@@ -211,10 +211,11 @@ def junction_displacements(rest: np.ndarray, position: np.ndarray, idx: np.ndarr
     src[is_j] = disp[hi[near_k[is_j]]]
     offset = np.zeros((p, 3))
     shared = np.zeros(p, bool)
-    can_conflict = len(_ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w)).rows) > 0
+    entries = _ROW_VERTICES.get((idx, w), lambda: _row_vertices(idx, w))
+    can_conflict = len(entries.rows) > 0
     for k in range(passes):  # pass 0 always runs: it adds the rows that share a vertex with a handle
         if can_conflict:
-            conf, target = _vertex_conflicts(idx, w, moved, disp, offset, h, curves)
+            conf, target = _vertex_conflicts(entries, moved, disp, offset, h, curves)
         else:  # no mesh vertex carries two rows: nothing conflicts, one pass
             conf, target = np.zeros(p, bool), src
         shared |= conf & ~is_j
