@@ -247,6 +247,31 @@ def smoothing_strip(size=(400, 330)) -> str:
             f"{el['flat_deg']:.1f}°, RMS {e['rms_h']:.3f} h against {el['rms_h']:.3f} h")
 
 
+def scan_smoothing_strip(size=(260, 230)) -> str:
+    """The shared bunny clean and with 0.3 h noise, each smoothed by the default (Auto: the
+    plain Laplacian with cross-validated solves) and by the Plain Laplacian method (10 solves)."""
+    from samples.metrics import crease_band, denoise_errors
+
+    V, F, faces, h = _mesh("libigl_bunny.off")
+    up = np.array([[1.0, 0, 0], [0, 0, -1], [0, 1, 0]])  # the bunny's +y up as +z
+    band = crease_band(V, F)
+    E0, w0 = np.zeros((0, 2), np.int64), np.zeros((0, 2))
+    paths, figures = [], []
+    for sigma in (0.0, 0.3):
+        Vn, h = noisy(V, F, sigma) if sigma else (V, h)
+        auto = core.smooth_keeping_lines(Vn, F, idx=E0, w=w0)
+        plain = core.smooth_keeping_lines(Vn, F, idx=E0, w=w0, method="laplacian")
+        e, ep = (denoise_errors(r.X, V, F, band, h)["rms_h"] for r in (auto, plain))
+        figures.append((auto.iterations, e, ep))
+        for Y in (Vn, auto.X, plain.X):
+            paths.append(render(OUT / f"_b{len(paths)}.png", Y @ up.T, F, view=(0.2, -1, 0.3), size=size, zoom=1.4))
+    stitch(paths, OUT / "scan_smoothing.png")
+    (k0, a0, p0), (k3, a3, p3) = figures
+    return (f"shared bunny, clean / Auto / Plain Laplacian, then with σ = 0.3 h noise / Auto / Plain Laplacian: "
+            f"Auto's cross-validation takes {k0} solve on the clean mesh (RMS {a0:.3f} h from it, against "
+            f"{p0:.3f} h for the fixed 10) and {k3} on the noisy one (RMS {a3:.3f} h against {p3:.3f} h)")
+
+
 def noisy_lines_strip(size=(400, 330)) -> str:
     """Noisy fandisk and bumpy cube: lines traced as the mesh is, and with the default (Auto:
     on a smoothed copy, bound to the noisy mesh)."""
@@ -327,6 +352,7 @@ def crease_closeup(size=(700, 525)) -> str:
 
 PICTURES = {**{f"lines_{k}": (lambda k=k, **kw: lines_picture(k, **kw)) for k in MODELS},
             "main_job": main_job_strip, "noisy_lines": noisy_lines_strip, "smoothing": smoothing_strip,
+            "scan_smoothing": scan_smoothing_strip,
             "edits": edits_strip,
             "crease_closeup": crease_closeup}
 
