@@ -17,6 +17,7 @@ moved lines themselves that share a vertex with a handle row follow that handle 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 from scipy.spatial import cKDTree
@@ -74,8 +75,8 @@ def _along(s: np.ndarray, sj: np.ndarray, total: float, closed: bool) -> tuple[n
 def _falloff_plan(rest, curves, anchor, is_j, closed, h, length) -> tuple[np.ndarray, np.ndarray]:
     """(p,) falloff and (p,) junction point of every point: for the anchors of a line with
     junctions the cosine falloff of the arc length to its nearest junction along the line and
-    that junction, for the others 0 and the point itself. Positions of the
-    moved points do not enter, so the live preview reuses the plan while the moved set is the same."""
+    that junction, for the others 0 and the point itself. The moved points' positions do not
+    enter, so the live preview reuses the plan while the moved set is the same."""
     pts_all, fall_all, src_all = [], [], []
     for c in np.unique(curves[is_j]):  # one pass per line that meets a moved one
         pts = np.flatnonzero((curves == c) & anchor)
@@ -101,8 +102,7 @@ def _falloff_along_lines(rest, curves, anchor, is_j, src, closed, h, length, pla
     """(p, 3) offsets: every anchor of a line with junctions takes its nearest junction's source
     displacement (along the line) times the cosine falloff."""
     args = (rest, curves, anchor, is_j, closed, h, length)
-    compute = lambda: _falloff_plan(*args)  # noqa: E731
-    fall, j = compute() if plan_cache is None else plan_cache.get(args, compute)
+    fall, j = _falloff_plan(*args) if plan_cache is None else plan_cache.get(args, partial(_falloff_plan, *args))
     return fall[:, None] * src[j]
 
 
@@ -120,6 +120,7 @@ class _Entries:
 
 
 def _row_vertices(idx: np.ndarray, w: np.ndarray) -> _Entries:
+    """The ``_Entries`` of the constraint rows ``idx``, ``w`` (p, k)."""
     used = w != 0
     rv, rr = idx[used], np.repeat(np.arange(len(idx)), used.sum(axis=1))
     first = np.full(int(idx.max()) + 1, len(idx), np.int64)
