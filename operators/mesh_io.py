@@ -92,7 +92,7 @@ def _read_polygons(me: bpy.types.Mesh) -> tuple[np.ndarray, np.ndarray, str]:
     The corner counts come from ``polygons.loop_start``, which Blender has no bulk reader for
     (1.2 ms at 31k quads, the live preview reads them on every edit); they and the key are reused
     while the mesh's counts, its corner vertices and its edges equal those of the last read
-    (compared, 0.2 ms at 126k quads where their CRCs took 2 ms; another split of the same corners
+    (compared, 0.2 ms at 126k quads where their CRCs took 1.2 ms; another split of the same corners
     into as many polygons would need other edges, or degenerate polygons)."""
     nl = len(me.loops)
     lv = _attr_array(me.attributes, ".corner_vert", nl, 1, np.int32, "value")
