@@ -22,7 +22,7 @@ distance to the clean surface in h (GCV's k, the best k in 1-30, 10 solves):
     shared rocker arm    0.3     6 (0.0949)        8 (0.0940)        0.0950
     shared fertility     0.3     8 (0.0874)        9 (0.0870)        0.0870
     shared fertility     0.1     2 (0.0447)        3 (0.0418)        0.0563
-    rounded box, 6k      0.3     26 (0.0606)       30 (0.0597)       0.0749
+    rounded box, 6k      0.3     20 (0.0632)       30 (0.0597)       0.0749   (26 without the cap: 0.0606)
 
 Steps stop ``PATIENCE`` steps after the best score so far (the score falls, then rises), and
 after ``NORMAL_STEP`` at the least (the first scores wait for those normals).
@@ -69,7 +69,7 @@ def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.nd
     for k in range(1, max_steps + 1):
         checkpoint(k / max_steps)
         both = step(np.concatenate([X, SZ], axis=1))
-        X, SZ = both[:, :3], both[:, 3:]
+        X, SZ = np.ascontiguousarray(both[:, :3]), both[:, 3:]  # X alone: the kept shapes hold no probes
         early.append((X, 1.0 - float(np.mean(np.sum(Z * SZ, axis=0))) / m))
         if N is None and k < min(NORMAL_STEP, max_steps):
             continue
