@@ -9,9 +9,9 @@ the residual along vertex normals N over the residual degrees of freedom. Its mi
 approaches that of the mean squared error to the unknown clean surface without knowing the
 noise's sigma. Only the normal part is scored: the noise of a scan (and the test noise) moves
 vertices off the surface, while the uniform Laplacian also slides them along it, which is no
-error. N are the normals of X_``NORMAL_STEP`` (the input's own are too noisy for that: on a
-rounded box with 0.3 h noise they let the tangential sliding stop GCV at 7 solves, RMS 0.083 h,
-where 26 give 0.061 h). tr(S^k) is estimated by Hutchinson's estimator, z^T S^k z over a few
+error. N are the normals of X_``NORMAL_STEP``, a lightly smoothed copy (the input's own are
+too noisy for that: on a rounded box with 0.3 h noise they let the tangential sliding stop GCV
+at 7 solves, RMS 0.083 h, where 26 give 0.061 h). tr(S^k) is estimated by Hutchinson's estimator, z^T S^k z over a few
 fixed Rademacher probes z carried along with the positions (``probe_count`` more columns in
 every solve). Measured with the plain Laplacian step (epsilon 1), sigma h normal noise, RMS
 distance to the clean surface in h (GCV's k, the best k in 1-30, 10 solves):
@@ -39,7 +39,8 @@ from ..progress import checkpoint
 __all__ = ["GCV_MAX_STEPS", "cross_validated_smoothing", "probe_count"]
 
 GCV_MAX_STEPS = 20  # the most solves Auto takes (scans: 1-8; only very smooth shapes want more)
-NORMAL_STEP = 10  # the normals that the residuals are measured along: those of X_10
+NORMAL_STEP = 5  # the normals that the residuals are measured along: those of X_5 (X_3 moved the
+#: rounded box's pick, X_10 picked as X_5 on all ten cases of the table's meshes at sigma 0.1 and 0.3 h)
 PATIENCE = 3
 
 

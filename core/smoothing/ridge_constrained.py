@@ -22,6 +22,7 @@ from __future__ import annotations
 import dataclasses
 import time
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import scipy.sparse as sp
@@ -43,6 +44,8 @@ __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lin
 SMOOTH_METHODS = ("auto", "bilateral", "ridge", "normal_shrink", "normal_shrink_fixed", "laplacian")
 #: Hu et al. 2014, §V: omega = 0.9, lambda = 0, no positional term, one solve
 PAPER_PRESET = {"omega": 0.9, "lam": 0.0, "epsilon": 0.0, "iterations": 1}
+GCV_RTOL = 1e-7  # CG's relative residual in Auto's cross-validated solves (named methods: 1e-10): an error
+#: of about 1e-7 of the positions' size, 1e-4 h on a mesh 1000 h across, at half the CG iterations
 
 
 @dataclass
@@ -79,12 +82,12 @@ class _CG:
         self.M = spla.LinearOperator(A.shape, matvec=lambda x: x / d, dtype=np.float64)
         self.factor_seconds = time.perf_counter() - t
 
-    def solve(self, B: np.ndarray, *, key: str, x0: np.ndarray) -> np.ndarray:
+    def solve(self, B: np.ndarray, *, key: str, x0: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
         if key != self.key:
             raise StaleFactorizationError("the cached CG system belongs to a different mesh or weights")
         X = np.empty_like(B)
         for c in range(B.shape[1]):
-            X[:, c], info = spla.cg(self.A, B[:, c], x0=x0[:, c], rtol=1e-10, atol=0.0, maxiter=2000, M=self.M)
+            X[:, c], info = spla.cg(self.A, B[:, c], x0=x0[:, c], rtol=rtol, atol=0.0, maxiter=2000, M=self.M)
             if info != 0:
                 raise SolverError(f"conjugate gradients did not converge ({info}); use solver='direct'")
         return X
@@ -314,18 +317,18 @@ def smooth_keeping_lines(
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
     X = V0
 
-    def step(Y):  # one solve; linear in Y without line rows (the cross-validated path)
+    def step(Y, rtol=1e-10):  # one solve; linear in Y without line rows (the cross-validated path)
         rhs = L.T @ (lv[:, None] * (L @ Y))
         if use_lines:
             rhs = rhs + C.T @ ((om**2)[:, None] * c)
         if epsilon > 0:
             rhs = rhs + epsilon**2 * Y
-        return sol.solve(rhs, key=key, x0=Y) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
+        return sol.solve(rhs, key=key, x0=Y, rtol=rtol) if isinstance(sol, _CG) else sol.solve(rhs, key=key)
 
     with stage(0.8 if fallback else 0.0, 1.0):  # after the filter's 0-0.8 when Auto fell back
         if fallback and cross_validate:  # Auto on an organic mesh: as many plain Laplacian solves as GCV picks
             X, iterations, _ = cross_validated_smoothing(
-                step, V0, lambda P: dataclasses.replace(mesh, V=P).vertex_normals())
+                partial(step, rtol=GCV_RTOL), V0, lambda P: dataclasses.replace(mesh, V=P).vertex_normals())
         else:
             for it in range(iterations):
                 checkpoint(it / iterations)

@@ -183,10 +183,13 @@ def test_auto_smoothing_picks_the_method_closer_to_the_clean_surface(shape, expe
     E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
     runs = {k: smooth_keeping_lines(Vn, F, idx=E0, w=w0, method=k) for k in ("auto", "bilateral", "laplacian")}
     assert runs["auto"].method == expect
-    # exactly that method's result (the plain Laplacian with as many solves as cross-validation chose)
-    same = runs[expect] if expect == "bilateral" else smooth_keeping_lines(
-        Vn, F, idx=E0, w=w0, method="laplacian", iterations=runs["auto"].iterations)
-    assert np.array_equal(runs["auto"].X, same.X)
+    # that method's result: exactly, or the plain Laplacian with as many solves as cross-validation
+    # chose (its CG stops at a 1e-7 relative residual, the named method's at 1e-10)
+    if expect == "bilateral":
+        assert np.array_equal(runs["auto"].X, runs[expect].X)
+    else:
+        same = smooth_keeping_lines(Vn, F, idx=E0, w=w0, method="laplacian", iterations=runs["auto"].iterations)
+        assert np.abs(runs["auto"].X - same.X).max() <= 1e-4 * h
     band = crease_band(V, F)
     rms = {k: denoise_errors(r.X, V, F, band, h)["rms_h"] for k, r in runs.items()}
     other = "laplacian" if expect == "bilateral" else "bilateral"
