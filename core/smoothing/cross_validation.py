@@ -53,11 +53,14 @@ def probe_count(n: int) -> int:
 
 def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.ndarray,
                               normals_of: Callable[[np.ndarray], np.ndarray], *, max_steps: int = GCV_MAX_STEPS,
-                              probes: int | None = None, seed: int = 0) -> tuple[np.ndarray, int, np.ndarray]:
+                              probes: int | None = None, seed: int = 0,
+                              probe_step: Callable[[np.ndarray], np.ndarray] | None = None
+                              ) -> tuple[np.ndarray, int, np.ndarray]:
     """(X_k, k, scores): ``step`` (a linear map of (n, c) arrays, one smoothing solve) applied
     k >= 1 times to Y (n, 3), k the minimiser of GCV(k) (module docstring); ``normals_of(X)``
     gives unit vertex normals (n, 3) of a shape (zero rows are not scored); scores[j] is
-    GCV(j + 1)."""
+    GCV(j + 1). ``probe_step`` (default ``step``) applies the same map to the probes, e.g. an
+    iterative solve to a looser tolerance: the trace needs a few digits, not the positions' ten."""
     n = len(Y)
     probes = probe_count(n) if probes is None else probes
     scored = np.any(normals_of(Y) != 0, axis=1)  # vertices with a normal (in a face)
@@ -69,8 +72,11 @@ def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.nd
     best, best_k, best_X, scores = np.inf, 0, Y, []
     for k in range(1, max_steps + 1):
         checkpoint(k / max_steps)
-        both = step(np.concatenate([X, SZ], axis=1))
-        X, SZ = np.ascontiguousarray(both[:, :3]), both[:, 3:]  # X alone: the kept shapes hold no probes
+        if probe_step is None:  # one solve of all the columns
+            both = step(np.concatenate([X, SZ], axis=1))
+            X, SZ = np.ascontiguousarray(both[:, :3]), both[:, 3:]  # X alone: the kept shapes hold no probes
+        else:
+            X, SZ = step(X), probe_step(SZ)
         early.append((X, 1.0 - float(np.mean(np.sum(Z * SZ, axis=0))) / m))
         if N is None and k < min(NORMAL_STEP, max_steps):
             continue

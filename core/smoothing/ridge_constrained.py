@@ -46,6 +46,7 @@ SMOOTH_METHODS = ("auto", "bilateral", "ridge", "normal_shrink", "normal_shrink_
 PAPER_PRESET = {"omega": 0.9, "lam": 0.0, "epsilon": 0.0, "iterations": 1}
 GCV_RTOL = 1e-7  # CG's relative residual in Auto's cross-validated solves (named methods: 1e-10): an error
 #: of about 1e-7 of the positions' size, 1e-4 h on a mesh 1000 h across, at half the CG iterations
+PROBE_RTOL = 1e-4  # ... and in its trace probes' solves: 1e-4 of a trace whose estimate is good to ~1 %
 
 
 @dataclass
@@ -328,7 +329,8 @@ def smooth_keeping_lines(
     with stage(0.8 if fallback else 0.0, 1.0):  # after the filter's 0-0.8 when Auto fell back
         if fallback and cross_validate:  # Auto on an organic mesh: as many plain Laplacian solves as GCV picks
             X, iterations, _ = cross_validated_smoothing(
-                partial(step, rtol=GCV_RTOL), V0, lambda P: dataclasses.replace(mesh, V=P).vertex_normals())
+                partial(step, rtol=GCV_RTOL), V0, lambda P: dataclasses.replace(mesh, V=P).vertex_normals(),
+                probe_step=partial(step, rtol=PROBE_RTOL) if isinstance(sol, _CG) else None)
         else:
             for it in range(iterations):
                 checkpoint(it / iterations)

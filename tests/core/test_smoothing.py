@@ -235,3 +235,32 @@ def test_auto_on_organic_meshes_takes_the_solves_cross_validation_picks(shared_m
             assert auto.iterations <= 2  # a clean mesh is barely touched
         if mesh is box:
             assert auto.iterations > 10
+
+
+def test_cross_validation_scores_match_the_exact_trace():
+    """GCV with Hutchinson's trace estimate against GCV with the exact tr(S^k) (dense S on a
+    small noisy mesh): the scores agree within 5 % and pick the same number of solves."""
+    import dataclasses
+
+    import scipy.sparse as sp
+
+    from core.mesh.laplacian import uniform_laplacian
+    from core.smoothing.cross_validation import cross_validated_smoothing
+    from samples.metrics import noisy
+
+    V, F = shapes.rounded_box(600)
+    Vn, _ = noisy(V, F, 0.3)
+    m = prepare_mesh(Vn, F)
+    L = uniform_laplacian(len(Vn), m.E)
+    S = np.linalg.inv((L.T @ L + sp.identity(len(Vn))).toarray())  # one solve of the plain Laplacian
+    normals_of = lambda P: dataclasses.replace(m, V=P).vertex_normals()  # noqa: E731
+    X, k, scores = cross_validated_smoothing(lambda Y: S @ Y, Vn, normals_of, max_steps=15, probes=64)
+    N = normals_of(S @ S @ S @ S @ S @ Vn)  # the 5-solve copy's normals, as the module takes them
+    exact, Sk, Xk = [], np.eye(len(Vn)), Vn
+    for _ in range(len(scores)):
+        Sk, Xk = S @ Sk, S @ Xk
+        r = np.einsum("ij,ij->i", Vn - Xk, N)
+        exact.append(np.mean(r * r) / (1 - np.trace(Sk) / len(Vn)) ** 2)
+    assert np.allclose(scores, exact, rtol=0.05), (scores, exact)
+    assert k == int(np.argmin(exact)) + 1 and k > 1
+    assert np.allclose(X, np.linalg.matrix_power(S, k) @ Vn)
