@@ -40,7 +40,7 @@ __all__ = ["GCV_MAX_STEPS", "cross_validated_smoothing", "probe_count"]
 
 GCV_MAX_STEPS = 20  # the most solves Auto takes (scans: 1-8; only very smooth shapes want more)
 NORMAL_STEP = 5  # the normals that the residuals are measured along: those of X_5 (X_3 moved the
-#: rounded box's pick, X_10 picked as X_5 on all ten cases of the table's meshes at sigma 0.1 and 0.3 h)
+#: rounded box's pick; X_10 picked as X_5 on the nine cases measured where Auto ran the plain Laplacian)
 PATIENCE = 3
 
 
