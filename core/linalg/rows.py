@@ -5,12 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["row_norms", "row_sq_norms"]
-
-
-def row_sq_norms(X: np.ndarray) -> np.ndarray:
-    """(n,) sum_k X[i, k]^2."""
-    return np.einsum("ij,ij->i", X, X)
+__all__ = ["row_norms"]
 
 
 def row_norms(X: np.ndarray) -> np.ndarray:

@@ -345,8 +345,8 @@ def extract_feature_lines(
     t1c = time.perf_counter()
     spread = float32_spread(mesh, neighbours)
     if spread < 1.0:  # float32 positions on a dense mesh: the same k points over a wider radius
-        _, parts = csgraph.connected_components(mesh.adjacency(), directed=False)  # no neighbour across a gap
-        nb = spread_neighbourhoods(mesh.V, mesh.vertex_normals(), neighbours, spread, labels=parts)
+        nb = spread_neighbourhoods(mesh.V, mesh.vertex_normals(), neighbours, spread,
+                                   labels=mesh.parts()[1])  # no neighbour across a gap
     else:
         nb = ring_neighbourhoods(mesh.V, mesh.adjacency(), neighbours, walls=walls)
     settings["float32_sample"] = spread

@@ -21,10 +21,11 @@ CHUNK = 4096  # faces per block of elementwise work: its temporaries (32 KB a ro
 #: 63k faces: 1.9 ms in blocks against 9-12 ms in one piece)
 
 
-def _block_cross(Vt: np.ndarray, f: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(x1 - x0) x (x2 - x0) of the faces f, coordinates from Vt (3, n): the products and sums of
-    ``np.cross``."""
-    p0, p1, p2 = (np.take(Vt, f[:, k], axis=1) for k in range(3))
+def _block_cross(Vt: np.ndarray, c0: np.ndarray, c1: np.ndarray, c2: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(x1 - x0) x (x2 - x0) of the faces with corners c0, c1, c2, coordinates from Vt (3, n):
+    the products and sums of ``np.cross``."""
+    p0, p1, p2 = (np.take(Vt, c, axis=1) for c in (c0, c1, c2))
     u, w = p1 - p0, p2 - p0
     return u[1] * w[2] - u[2] * w[1], u[2] * w[0] - u[0] * w[2], u[0] * w[1] - u[1] * w[0]
 
@@ -36,7 +37,8 @@ def face_cross_products(V: np.ndarray, F: np.ndarray) -> tuple[np.ndarray, np.nd
     F = np.asarray(F)
     out = np.empty((3, len(F)))
     for s in range(0, len(F), CHUNK):
-        out[:, s:s + CHUNK] = _block_cross(Vt, F[s:s + CHUNK])
+        f = F[s:s + CHUNK]
+        out[:, s:s + CHUNK] = _block_cross(Vt, f[:, 0], f[:, 1], f[:, 2])
     return out[0], out[1], out[2]
 
 
@@ -55,12 +57,9 @@ def face_normal_dots_t(Vt: np.ndarray, Ft: np.ndarray, Nt: np.ndarray) -> np.nda
     m = Ft.shape[1]
     out = np.empty(m)
     for s in range(0, m, CHUNK):
-        f = Ft[:, s:s + CHUNK]
-        p0, p1, p2 = Vt.take(f[0], axis=1), Vt.take(f[1], axis=1), Vt.take(f[2], axis=1)
-        u, w = p1 - p0, p2 - p0
+        cx, cy, cz = _block_cross(Vt, *Ft[:, s:s + CHUNK])
         n = Nt[:, s:s + CHUNK]
-        out[s:s + CHUNK] = (n[0] * (u[1] * w[2] - u[2] * w[1]) + n[1] * (u[2] * w[0] - u[0] * w[2])
-                            + n[2] * (u[0] * w[1] - u[1] * w[0]))
+        out[s:s + CHUNK] = n[0] * cx + n[1] * cy + n[2] * cz
     return out
 
 

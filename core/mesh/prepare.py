@@ -13,6 +13,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
+from scipy.sparse import csgraph
 
 from ..errors import DegenerateFaceError, MeshError
 from ..validation import Polygons, as_vertices, check_faces_input, face_array, usable_triangles
@@ -100,6 +101,12 @@ class TriMesh:
             (np.ones(2 * len(i), dtype=bool), (np.concatenate([i, j]), np.concatenate([j, i]))), shape=(n, n)
         )
         return A.tocsr()
+
+    def parts(self) -> tuple[int, np.ndarray]:
+        """(count, (n,) label) of the connected parts over the edges (an unreferenced vertex is a
+        part of its own)."""
+        k, label = csgraph.connected_components(self.adjacency(), directed=False)
+        return int(k), label
 
     def referenced(self) -> np.ndarray:
         """(n,) bool: vertices used by at least one face."""

@@ -172,9 +172,7 @@ def _cut_edges(mesh: TriMesh, idx: np.ndarray, w: np.ndarray, point_line: np.nda
 def _check_every_part_has_a_line(mesh, idx: np.ndarray) -> None:
     """With no positional term, a connected part without a line point is singular (it may slide
     anywhere): refuse it by name."""
-    from scipy.sparse import csgraph
-
-    k, label = csgraph.connected_components(mesh.adjacency(), directed=False)
+    k, label = mesh.parts()
     has = np.zeros(k, bool)
     has[label[np.unique(idx)]] = True
     used = np.zeros(k, bool)
