@@ -45,6 +45,9 @@ EXTRACT_PROPS = dict(
     ], description="Sharp creases as lines that run exactly along the mesh edges"),
     crease_angle=FloatProperty(name="Crease Angle", default=35.0, min=1.0, max=179.0, subtype="NONE",
                                description="Edges whose faces meet at more than this angle (degrees) are creases"),
+    crease_gap=FloatProperty(name="Crease Gap", default=5.0, min=0.0, soft_max=20.0,
+                             description="A crease broken by less sharp edges (a remeshed scan's rim) is one line "
+                                         "across gaps up to this many mean edge lengths (0: every piece on its own)"),
     denoise=EnumProperty(name="Noisy Mesh", default="auto", items=[
         ("auto", "Auto", "On noisy meshes (scans, noise: rough edges that smoothing removes), trace the lines on a "
                          "feature-preserving smoothed copy and bind them to the mesh as it is"),

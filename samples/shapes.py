@@ -16,6 +16,7 @@ __all__ = [
     "gaussian_bump",
     "random_rotation",
     "ellipsoid_umbilics",
+    "rounded_roof",
 ]
 
 
@@ -248,3 +249,17 @@ def filleted_box_distance(P: np.ndarray, half: float = 1.0, radius: float = 0.25
     a = np.abs(P) - b
     outside = np.linalg.norm(np.maximum(a, 0.0), axis=1) + np.minimum(a.max(axis=1), 0.0)
     return np.abs(outside - radius)
+
+
+def rounded_roof(n: int = 21, drop: float = 0.5):
+    """A 60-degree roof ridge along x = 0 on an n x n grid over [-1, 1]^2, lowered by ``drop`` x
+    slope x h at three of its vertices (drop 0.5: the ridge's edges there are 32 and 44 degrees,
+    60 elsewhere; a crease broken below a 35-degree threshold). (V, F)."""
+    x = np.linspace(-1.0, 1.0, n)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    s = np.tan(np.radians(30.0))
+    Z = -s * np.abs(X)
+    Z[n // 2, 8:11] -= drop * s * (x[1] - x[0])
+    idx = np.arange(n * n).reshape(n, n)
+    a, b, c, d = idx[:-1, :-1].ravel(), idx[1:, :-1].ravel(), idx[1:, 1:].ravel(), idx[:-1, 1:].ravel()
+    return np.c_[X.ravel(), Y.ravel(), Z.ravel()], np.r_[np.c_[a, b, c], np.c_[a, c, d]]

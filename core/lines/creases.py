@@ -8,6 +8,12 @@ crease edges meet; vertices where three or more meet (corners) or where the kind
 the chains, so lines meeting at a corner share that end point. The points are the chain's
 vertices, each bound to a crease edge at t = 0 or 1, so they lie exactly on the mesh.
 
+A crease whose edges dip below the threshold here and there (a remeshed scan's rim, where the
+triangles do not follow the crease) would break into pieces. The gaps are bridged by hysteresis
+(as Canny's edge detector links strong edges through weak ones; :func:`bridge_gaps`): the
+cheapest path of same-kind edges sharper than ``BRIDGE_LOW`` x the threshold, at most
+``BRIDGE_GAP`` h long, from a piece's free end onward in its own direction to another piece.
+
 Isolated short chains (both ends free, shorter than ``min_length`` h) are noise and dropped;
 smooth extremality lines are cut back to ``clearance`` h from every crease
 (:func:`clear_of_creases`), so no wobbling copy runs beside an exact crease.
@@ -24,11 +30,15 @@ from ..mesh import TriMesh, face_normals_areas
 from .feature_line import FeatureLine
 
 __all__ = ["CREASE_ANGLE", "dihedral_angles", "crease_edges", "crease_lines", "clear_of_creases", "crease_noise",
-           "auto_crease_angle"]
+           "auto_crease_angle", "bridge_gaps"]
 
 CREASE_ANGLE = 35.0  # degrees
 NOISY_P75 = 15.0  # degrees: above this typical dihedral angle a mesh is a scan or noisy, not a CAD part
 NOISE_FACTOR = 3.0  # a crease must be this many times sharper than the typical edge
+BRIDGE_LOW = 0.5  # a gap in a crease is bridged over edges at least this fraction of the threshold
+BRIDGE_GAP = 5.0  # h: the longest bridge (its cost: length x (threshold / angle)^2 per edge)
+BRIDGE_TURN = 60.0  # degrees: a bridge leaves a free end at most this far from the end's direction
+STRAIGHT = 140.0  # degrees: two lines whose courses at a junction are this far apart are one line through it
 
 
 def crease_noise(mesh: TriMesh, dihedral: tuple[np.ndarray, np.ndarray] | None = None) -> float:
@@ -89,6 +99,77 @@ def crease_edges(mesh: TriMesh, angle: float = CREASE_ANGLE, sharp: np.ndarray |
     return crease, dih, convex
 
 
+def bridge_gaps(mesh: TriMesh, crease: np.ndarray, dih: np.ndarray, convex: np.ndarray, angle: float, *,
+                low: float = BRIDGE_LOW, gap: float = BRIDGE_GAP, turn: float = BRIDGE_TURN) -> np.ndarray:
+    """(k,) bool: ``crease`` (a mask over ``mesh.E``) with the edges of its bridges added.
+
+    Per kind (convex, concave), one multi-source Dijkstra from the crease vertices over the
+    interior edges of that kind at least ``low`` x ``angle`` sharp (cost |e| (angle / theta_e)^2,
+    limit ``gap`` h) gives every reached vertex its nearest crease piece. An edge whose two
+    vertices have different pieces is where their regions meet; the path through it joins them.
+    Only paths from a free end (a vertex with one crease edge) that leave it within ``turn``
+    degrees of its own direction count, so a crease continues, and parallel pieces on a fillet
+    get no rungs; each free end takes its cheapest such bridge, at most one."""
+    out = crease.copy()
+    for kind in (True, False):
+        same = convex == kind
+        out |= _bridges(mesh, crease & same, dih, same, angle, low, gap, turn)
+    return out
+
+
+def _bridges(mesh: TriMesh, strong: np.ndarray, dih: np.ndarray, same: np.ndarray, angle: float, low: float,
+             gap: float, turn: float) -> np.ndarray:
+    """(k,) bool: the bridge edges between the crease pieces ``strong`` of one kind."""
+    n, E, V, h = mesh.n_vertices, mesh.E, mesh.V, mesh.h
+    add = np.zeros(len(E), bool)
+    ids = np.flatnonzero(strong)
+    deg = np.bincount(E[ids].ravel(), minlength=n)
+    cand = np.flatnonzero((mesh.edge_faces[:, 1] >= 0) & same & ~strong & (dih >= low * angle))
+    if not (deg == 1).any() or not len(cand):
+        return add
+    _, piece = csgraph.connected_components(
+        sp.coo_matrix((np.ones(len(ids)), (E[ids, 0], E[ids, 1])), shape=(n, n)), directed=False)
+    a, b = E[cand, 0], E[cand, 1]
+    w = np.linalg.norm(V[a] - V[b], axis=1) * (angle / dih[cand]) ** 2
+    G = sp.csr_matrix((np.r_[w, w], (np.r_[a, b], np.r_[b, a])), shape=(n, n))
+    dist, pred, src = csgraph.dijkstra(G, indices=np.flatnonzero(deg > 0), return_predecessors=True,
+                                       limit=gap * h, min_only=True)
+    sa, sb = src[a], src[b]
+    cost = dist[a] + w + dist[b]
+    meet = (sa >= 0) & (sb >= 0) & (cost <= gap * h)
+    meet[meet] = piece[sa[meet]] != piece[sb[meet]]
+    # a free end's direction: from its one crease neighbour to it
+    nb = np.full(n, -1)
+    nb[E[ids, 0]], nb[E[ids, 1]] = E[ids, 1], E[ids, 0]
+    cos_turn = np.cos(np.radians(turn))
+
+    def leaves_straight(end, other):
+        """the chord from a free end to the other attachment within ``turn`` of the end's direction"""
+        d, c = V[end] - V[nb[end]], V[other] - V[end]
+        return np.einsum("ij,ij->i", d, c) >= cos_turn * np.linalg.norm(d, axis=1) * np.linalg.norm(c, axis=1)
+
+    m = np.flatnonzero(meet)
+    ea, eb = deg[sa[m]] == 1, deg[sb[m]] == 1
+    ok = (ea | eb) & (~ea | leaves_straight(sa[m], sb[m])) & (~eb | leaves_straight(sb[m], sa[m]))
+    order = np.argsort(cost[m[ok]], kind="stable")
+    m, ea, eb = m[ok][order], ea[ok][order], eb[ok][order]
+    used = np.zeros(n, bool)
+    keys = E[:, 0] * n + E[:, 1]
+    for i, end_a, end_b in zip(m, ea, eb, strict=True):  # a few per piece
+        u, v = sa[i], sb[i]
+        if (end_a and used[u]) or (end_b and used[v]):
+            continue
+        used[u] |= end_a
+        used[v] |= end_b
+        add[cand[i]] = True
+        for x in (a[i], b[i]):  # back along the predecessors to each piece
+            while pred[x] >= 0:
+                p = pred[x]
+                add[np.searchsorted(keys, min(x, p) * n + max(x, p))] = True
+                x = p
+    return add
+
+
 def _chains(E: np.ndarray, kind: np.ndarray, n: int):
     """Chains of crease edges (k', 2) with kinds (k',): list of (vertex order, edge rows, closed)."""
     deg = np.bincount(E.ravel(), minlength=n)
@@ -102,7 +183,7 @@ def _chains(E: np.ndarray, kind: np.ndarray, n: int):
     tv = np.flatnonzero(through)
     e1, e2 = inc[first[tv]] // 2, inc[first[tv] + 1] // 2
     k = len(E)
-    A = sp.coo_matrix((np.ones(len(tv)), (e1, e2)), shape=(k, k))
+    A = sp.coo_matrix((np.ones(len(e1)), (e1, e2)), shape=(k, k))
     nc, comp = csgraph.connected_components(A, directed=False)
     order = np.argsort(comp, kind="stable")
     bounds = np.r_[0, np.cumsum(np.bincount(comp, minlength=nc))]
@@ -124,15 +205,127 @@ def _chains(E: np.ndarray, kind: np.ndarray, n: int):
     return out, deg
 
 
+def _open_triangles(face_edges: np.ndarray, crease: np.ndarray, dih: np.ndarray) -> np.ndarray:
+    """``crease`` less the least sharp edge of every triangle whose three edges are all creases: a
+    crease runs along two of them (a zig-zag across a band of thin triangles), and the loop of
+    three would make a detour line one or two edges long beside it."""
+    tri = face_edges[crease[face_edges].all(axis=1)]
+    if not len(tri):
+        return crease
+    out = crease.copy()
+    out[tri[np.arange(len(tri)), np.argmin(dih[tri], axis=1)]] = False
+    return out
+
+
+def _without_detours(chains, V: np.ndarray, short: float):
+    """The chains less the detours: open chains shorter than ``short`` whose two ends both lie on
+    one other chain (a second way, one or two edges long, beside a crease through a band of
+    thin triangles; a deformation would pull the two ways apart)."""
+    on = {}  # vertex -> chains through it
+    for c, (verts, _, _) in enumerate(chains):
+        for v in verts.tolist():
+            on.setdefault(v, set()).add(c)
+    out = []
+    for c, (verts, rows, closed) in enumerate(chains):  # one test per chain
+        if not closed and float(np.linalg.norm(np.diff(V[verts], axis=0), axis=1).sum()) < short:
+            if (on[int(verts[0])] & on[int(verts[-1])]) - {c}:
+                continue
+        out.append((verts, rows, closed))
+    return out
+
+
+def _end_direction(V: np.ndarray, verts: np.ndarray, reach: float) -> np.ndarray:
+    """Unit direction from the chain's first vertex to its vertex ``reach`` along it (or its
+    last): the course of the line there, not the zig-zag of its first edge."""
+    s = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(V[verts], axis=0), axis=1))]
+    d = V[verts[min(int(np.searchsorted(s, reach)), len(verts) - 1)]] - V[verts[0]]
+    return d / max(float(np.linalg.norm(d)), 1e-300)
+
+
+def _through_junctions(chains, kinds: np.ndarray, deg: np.ndarray, V: np.ndarray, reach: float, branch: float):
+    """Join the chains that continue each other through a junction (three or more crease edges)
+    where the rest are short branches (the zig-zag of a crease across a band of triangles): at
+    each junction, repeatedly the two same-kind chain ends left whose courses (over ``reach``)
+    are the most nearly opposite, while at least STRAIGHT degrees apart; when a chain of
+    ``branch`` or longer is left over, the junction is a corner and every chain ends there.
+    Returns the joined chains (vertex order, edge rows, closed)."""
+    lengths = [float(np.linalg.norm(np.diff(V[v], axis=0), axis=1).sum()) for v, _, _ in chains]
+    ends = {}  # junction vertex -> [(chain, which end, direction)]
+    for c, (verts, _, closed) in enumerate(chains):
+        if closed:
+            continue
+        for e, vv in ((0, verts), (1, verts[::-1])):
+            if deg[vv[0]] >= 3:
+                ends.setdefault(int(vv[0]), []).append((c, e, _end_direction(V, vv, reach)))
+    link = {}  # (chain, end) -> (chain, end)
+    cos_max = np.cos(np.radians(STRAIGHT))
+    for group in ends.values():  # a few per crease network
+        D = np.array([d for _, _, d in group])
+        cos = D @ D.T
+        ck = np.array([kinds[c] for c, _, _ in group])
+        cc = np.array([c for c, _, _ in group])
+        cos[(ck[:, None] != ck[None, :]) | (cc[:, None] == cc[None, :])] = 1.0
+        pairs, left = [], set(range(len(group)))
+        while len(left) > 1:
+            i, j = np.unravel_index(np.argmin(cos), cos.shape)
+            if cos[i, j] > cos_max:
+                break
+            pairs.append((i, j))
+            left -= {int(i), int(j)}
+            cos[[i, j], :] = 1.0
+            cos[:, [i, j]] = 1.0
+        if any(lengths[group[i][0]] >= branch for i in left):
+            continue  # a long line ends here too: a corner of the part, where every line ends
+        for i, j in pairs:
+            link[group[i][:2]] = group[j][:2]
+            link[group[j][:2]] = group[i][:2]
+    if not link:
+        return chains
+    out, seen = [], np.zeros(len(chains), bool)
+    for start in range(len(chains)):
+        if seen[start] or ((start, 0) in link and (start, 1) in link):
+            continue  # joined runs are walked from an unlinked end; pure cycles below
+        out.append(_walk(chains, link, seen, start, 1 if (start, 0) in link else 0))
+    for start in np.flatnonzero(~seen):  # runs closed through junctions
+        verts, rows, _ = _walk(chains, link, seen, int(start), 0)
+        out.append((verts[:-1], rows, True))
+    return out
+
+
+def _walk(chains, link, seen, start: int, e: int):
+    """Concatenate the chains joined to ``start``, entering it at its end ``e`` (unlinked, or the
+    run is a cycle): (vertex order, edge rows, closed)."""
+    c = start  # enter chain c at its end e
+    verts, rows = [], []
+    while True:
+        seen[c] = True
+        cv, cr, closed = chains[c]
+        vv = cv if e == 0 else cv[::-1]
+        verts.append(vv if not verts else vv[1:])
+        rows.append(cr)
+        nxt = link.get((c, 1 - e))
+        if nxt is None or seen[nxt[0]]:
+            break
+        c, e = nxt
+    return np.concatenate(verts), np.concatenate(rows), bool(closed and len(rows) == 1)
+
+
 def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarray | None = None,
-                 min_length: float = 4.0, dihedral: tuple[np.ndarray, np.ndarray] | None = None):
+                 min_length: float = 4.0, dihedral: tuple[np.ndarray, np.ndarray] | None = None,
+                 gap: float = BRIDGE_GAP):
     """Crease lines of ``mesh`` as FeatureLine records (kind "ridge" or "valley", crease=True).
 
     ``strength`` is sum(theta_e |e|) / h (theta in radians: the crease's integrated turning,
     comparable to a smooth line's integral of |k|); ``sharpness`` the mean dihedral angle in
-    degrees. Returns (lines, (n,) bool crease vertices, (k,) bool crease edges of ``mesh.E``)."""
+    degrees. ``gap``: the longest gap (h) bridged in a broken crease (:func:`bridge_gaps`; 0:
+    none). Lines run on through junctions where only short branches leave, and detours one or
+    two edges long beside a line are left out. Returns (lines,
+    (n,) bool crease vertices, (k,) bool crease edges of ``mesh.E``, bridges included)."""
     n = mesh.n_vertices
     crease, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
+    if gap > 0:
+        crease = bridge_gaps(mesh, crease, dih, convex, angle, gap=gap)
+    crease = _open_triangles(mesh.face_edges, crease, dih)
     ids = np.flatnonzero(crease)
     on = np.zeros(n, bool)
     if not len(ids):
@@ -140,6 +333,8 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     E = mesh.E[ids]
     chains, deg = _chains(E, convex[ids], n)
     V, h = mesh.V, mesh.h
+    chains = _through_junctions(chains, np.array([convex[ids[r[0]]] for _, r, _ in chains]), deg, V, 2.0 * h, 3.0 * h)
+    chains = _without_detours(chains, V, 3.0 * h)
     lines = []
     for verts, rows, closed in chains:  # one record per chain
         seg = np.linalg.norm(np.diff(V[verts], axis=0), axis=1)

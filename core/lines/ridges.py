@@ -30,7 +30,7 @@ from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods, spread_neighbourhoods
 from ..progress import checkpoint, stage
-from .creases import CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
+from .creases import BRIDGE_GAP, CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
 from .curvature import (
     MAX_NEIGHBOURS,
     MIN_NEIGHBOURS,
@@ -248,6 +248,7 @@ def extract_feature_lines(
     crease_angle: float = CREASE_ANGLE,
     sharp_edges: np.ndarray | None = None,
     crease_clearance: float = 2.0,
+    crease_gap: float = BRIDGE_GAP,
     denoise: bool | str = "auto",
     straighten: int = STRAIGHTEN_PASSES,
     keep_field: bool = False,
@@ -268,6 +269,8 @@ def extract_feature_lines(
         the caller marks; smooth lines are cut back to ``crease_clearance`` h from them. "auto"
         (default): only on meshes clean enough for it, with the threshold raised on rough ones
         (creases.auto_crease_angle); the choice is in ``settings``.
+    crease_gap : a crease broken by less sharp edges (a remeshed scan's rim) is one line across
+        gaps up to this many h (creases.bridge_gaps; 0: every piece on its own).
     denoise : trace the lines on a feature-preserving smoothed copy and bind them to the input
         (noisy.py): "auto" (default) when the mesh is noisy (its typical dihedral angle is high
         and smoothing removes most of it), True always, False never. ``settings`` says what
@@ -287,6 +290,8 @@ def extract_feature_lines(
                           f"and {MAX_NEIGHBOURS} vertices")
     if creases not in (True, False, "auto"):
         raise OptionError(f"creases must be True, False or 'auto', not {creases!r}")
+    if not (np.isfinite(crease_gap) and crease_gap >= 0.0):
+        raise OptionError(f"crease_gap = {crease_gap}: give a gap of 0 (no bridging) or more mean edge lengths")
     if not 0.0 < crease_angle < 180.0:
         raise OptionError(f"crease_angle = {crease_angle}: give an angle between 0 and 180 degrees")
     if denoise not in (True, False, "auto"):
@@ -307,6 +312,8 @@ def extract_feature_lines(
                                             min_length=min_length, min_mean_sharpness=min_mean_sharpness,
                                             creases=creases, crease_angle=crease_angle, sharp_edges=sharp_edges,
                                             crease_clearance=crease_clearance, denoise=False,
+                                            # the filter's creases: bridging them joins its noise
+                                            crease_gap=0.0,
                                             straighten=straighten, keep_field=keep_field)
             place_on(res.lines, mesh.V)
             traced = [ln for ln in res.lines if not ln.crease]
@@ -339,7 +346,7 @@ def extract_feature_lines(
     walls, clines, on = None, [], None
     if settings["creases"]:
         clines, on, crease = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
-                                          min_length=min_length, dihedral=dihedral)
+                                          min_length=min_length, dihedral=dihedral, gap=crease_gap)
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()

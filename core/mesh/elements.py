@@ -52,10 +52,11 @@ def face_normal_dots_t(Vt: np.ndarray, Ft: np.ndarray, Nt: np.ndarray) -> np.nda
     """``face_normal_dots`` from the transposed arrays Vt (3, n), Ft (3, m) and Nt (3, m): rows
     read contiguously (callers that repeat F and N, like the live preview, keep them transposed;
     20 % faster than strided columns at 63k faces, the same products). One thread: on two, the
-    pool's start-up cost more than it saved at 63k faces (2.6 against 1.6 ms)."""
+    pool's start-up cost more than it saved at 63k faces (2.6 against 1.6 ms). The products are
+    taken in the precision of Vt and Nt (float32 inputs: float32 results)."""
     Vt, Ft, Nt = np.ascontiguousarray(Vt), np.ascontiguousarray(Ft), np.ascontiguousarray(Nt)
     m = Ft.shape[1]
-    out = np.empty(m)
+    out = np.empty(m, np.result_type(Vt, Nt))
     for s in range(0, m, CHUNK):
         cx, cy, cz = _block_cross(Vt, *Ft[:, s:s + CHUNK])
         n = Nt[:, s:s + CHUNK]

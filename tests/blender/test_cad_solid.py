@@ -6,7 +6,7 @@ import bpy
 import bmesh
 import numpy as np
 import pytest
-from helpers import curve_attr
+from helpers import curve_attr, mesh_object
 
 
 def cad_solid(subdivisions: int = 3) -> bpy.types.Object:
@@ -106,3 +106,19 @@ def test_other_tessellations_of_the_solid(subdivisions, capsys):
     assert crease.all() and len(crease) == 17, len(crease)
     if subdivisions == 5:
         assert "followed the facets of curved faces left out" in capsys.readouterr().out
+
+
+def test_the_crease_gap_option_bridges_a_rounded_ridge(capsys):
+    """Crease Gap (redo panel): a roof ridge rounded below the crease angle over three vertices
+    is one crease line with the default gap, two pieces with a gap of 0."""
+    from samples.shapes import rounded_roof
+
+    V, F = rounded_roof()
+    ob = mesh_object("Roof", V, F)
+    counts = []
+    for gap in (5.0, 0.0):
+        assert bpy.ops.mesh.crestline_extract(creases="on", crease_gap=gap) == {"FINISHED"}
+        cv = bpy.data.objects["Roof Features"].data
+        counts.append(int(curve_attr(cv, "crest_crease", dtype=bool).sum()))
+        bpy.context.view_layer.objects.active = ob
+    assert counts == [1, 2], counts

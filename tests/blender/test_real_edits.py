@@ -29,9 +29,10 @@ def _on_sharp_edges(m, e, t, sl, angle=40.0):
     return len(pairs) > 0 and all(int(k) in sharp for k in pairs @ [n, 1])
 
 
-def _edit(path, move, min_touching=2):
-    """Extract with the defaults, take the longest line on edges sharper than 40 degrees and
-    ``move`` its points (P, line slice, mean normal, h) -> new P, as the user would in Edit Mode."""
+def _edit(path, move, min_touching=2, angle=40.0):
+    """Extract with the defaults, take the longest crease line on edges sharper than ``angle``
+    degrees and ``move`` its points (P, line slice, mean normal, h) -> new P, as the user would
+    in Edit Mode."""
     if not path.exists():
         pytest.skip("../shared/meshes is not present")
     V, faces = read_mesh(path)
@@ -47,7 +48,8 @@ def _edit(path, move, min_touching=2):
     e = curve_attr(cv, "crest_edge", 2, dtype=np.int32)
     t = curve_attr(cv, "crest_t")
     lengths = [np.linalg.norm(np.diff(P[o[i]:o[i + 1]], axis=0), axis=1).sum()
-               if crease[i] and _on_sharp_edges(m, e, t, slice(o[i], o[i + 1])) else 0 for i in range(len(crease))]
+               if crease[i] and _on_sharp_edges(m, e, t, slice(o[i], o[i + 1]), angle) else 0
+               for i in range(len(crease))]
     c = int(np.argmax(lengths))
     assert lengths[c] > 4 * m.h
     sl = slice(o[c], o[c + 1])
@@ -105,16 +107,27 @@ def test_editing_a_crease_of_the_fandisk_holds(method, move, capsys):
 @pytest.mark.parametrize("method", ["arap", "laplacian_cotan"])
 @pytest.mark.parametrize("move", ["normal", "rotate +10", "rotate -10"])
 def test_editing_a_crease_of_the_rocker_arm_holds(method, move, capsys):
-    """The rocker arm (a remeshed scan of a CAD part; its longest line on edges sharper than
-    40 degrees is 4.4 h long and touches no other line, though 10 lines pass within the
-    junction radius): moved 5 h, or turned by 10 degrees, with the default options."""
+    """The rocker arm (a remeshed scan of a CAD part): its longest crease line (20 h round the
+    pin's end; it bridges the gaps where the rim's edges dip below the crease angle, so its edges
+    are sharper than the bridges' 20 degrees), turned by 10 degrees with the default options, or
+    moved 5 h along its mean normal. That pulls the rim a quarter of its length off the pin, and
+    a short crease 4.8 h away (beyond the junction radius) holds still: with the defaults the
+    squeeze between them folds triangles (ARAP 9, Laplacian 17) and the report says so, naming
+    that line and the remedy; with Free Unmoved Lines, the remedy, the edit holds."""
     mv = along_normal if move == "normal" else rotated(float(move.split()[1]))
-    check_edit(_edit(MESHES / "c3d_rocker-arm.obj", mv, min_touching=0), method, capsys)
+    edit = _edit(MESHES / "c3d_rocker-arm.obj", mv, min_touching=0, angle=20.0)
+    if move == "normal":
+        assert bpy.ops.mesh.crestline_deform(method=method) == {"FINISHED"}
+        report = capsys.readouterr().out
+        assert "triangles folded over (near curve" in report and "free unmoved lines" in report, report
+        check_edit(edit, method, capsys, free_unmoved=True)
+    else:
+        check_edit(edit, method, capsys)
 
 
-def check_edit(edit, method, capsys):
+def check_edit(edit, method, capsys, **options):
     ob, m, sl, near, o, e, t = edit
-    assert bpy.ops.mesh.crestline_deform(method=method) == {"FINISHED"}
+    assert bpy.ops.mesh.crestline_deform(method=method, **options) == {"FINISHED"}
     report = capsys.readouterr().out
     assert "fold-overs 0" in report and "largest move" in report and "handle error" in report
     X = _key(ob)
