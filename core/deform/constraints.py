@@ -60,6 +60,7 @@ def constraints_from_curves(
     closed: np.ndarray | None = None,
     junction_length: float = JUNCTION_LENGTH,
     mesh_keys: np.ndarray | None = None,
+    mesh_key: str | None = None,
 ) -> CurveConstraints:
     """Constraint rows for the deformation.
 
@@ -67,7 +68,9 @@ def constraints_from_curves(
     ``roi_distance > 0`` only the vertices within that distance of a moved point are free; the
     rest are pinned. Unmoved lines that meet a moved one bend to meet it over
     ``junction_length`` (junctions.py; 0: they hold still, contradicting rows and all).
-    ``closed`` (c,) marks closed curves (for arc lengths along them).
+    ``closed`` (c,) marks closed curves (for arc lengths along them). ``mesh_key``: a content
+    key of (V, F) (and so of ``mesh_keys``), when the caller has one: the cached binding rows are
+    then matched by it instead of by comparing the mesh arrays (0.5 ms an edit at 31k).
     """
     n = len(V)
     position = as_points(position, "curve point positions")
@@ -87,8 +90,8 @@ def constraints_from_curves(
         raise CrestlineError(f"{bad} curve points reference vertices the mesh does not have (it has {n}): the mesh "
                              "was edited after extraction; run Extract Feature Lines again")
     warnings: list[str] = []
-    rows = _ROWS.get((V, F, edges, t, rest, float(h), mesh_keys),
-                     lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
+    mesh = (mesh_key,) if mesh_key is not None else (V, F, mesh_keys)
+    rows = _ROWS.get((*mesh, edges, t, rest, float(h)), lambda: _binding_rows(V, F, edges, t, rest, h, mesh_keys))
     moved = row_norms(position - rest) > moved_tol * h
     far = rows.far
     idx, w = (rows.idx.copy(), rows.w.copy()) if len(far) else (rows.idx, rows.w)  # read-only unless rows change

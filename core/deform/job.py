@@ -47,6 +47,7 @@ _REST_CACHE: dict[str, _RestMesh] = {}
 # the last content hashes (the live preview asks for the same ones on every edit; comparing is cheaper)
 _MESH_KEY, _SYSTEM_KEY = SameInputs(), SameInputs()
 _POINT_TREE = SameInputs()  # search tree of the last curve points that fold-overs were named by
+_MOVING = SameInputs()  # the triangles that can fold, while the mesh and the fixed vertices repeat
 
 
 def _rest_mesh(mesh_key: str, V: np.ndarray, F: np.ndarray) -> _RestMesh:
@@ -176,7 +177,8 @@ def deform_to_curves(
         raise NoLinesError("there are no feature curve points: extract feature lines (or draw curves) first")
     cc = constraints_from_curves(V, F, position, rest, edges, t, curve_of_point, h=h,
                                  free_unmoved_lines=free_unmoved_lines, anchors=anchors, roi_distance=roi_distance,
-                                 closed=closed, junction_length=junction_length, mesh_keys=rest_mesh.edge_keys)
+                                 closed=closed, junction_length=junction_length, mesh_keys=rest_mesh.edge_keys,
+                                 mesh_key=mesh_key)
     if require_moved and cc.n_moved == 0:
         raise CrestlineError("no feature curve point has moved: move, rotate or scale some curve points "
                              "in the feature object's Edit Mode first")
@@ -216,7 +218,7 @@ def deform_to_curves(
     # a preview step is not the result: its fold-overs are counted once the solve settles
     quality = {} if preview and method == "arap" else deformation_quality(
         V, X, F, h, rest_normals=rest_mesh.normals, rest_angles=rest_mesh.angles, angles=angle_report,
-        transposed=(rest_mesh.faces_t, rest_mesh.normals_t))
+        **_moving_faces(mesh_key, rest_mesh, cc.fixed))
     if quality.get("foldovers"):
         # named by the rest shape (the points' rest positions, whose search tree the live preview keeps)
         where = _nearest_curves(V[F[quality["folded_faces"]]].mean(axis=1), rest, curve_of_point)
@@ -233,24 +235,45 @@ def deform_to_curves(
 
 def deformation_quality(V: np.ndarray, X: np.ndarray, F: np.ndarray, h: float, *,
                         rest_normals: np.ndarray | None = None, rest_angles: np.ndarray | None = None,
-                        angles: bool = True, transposed: tuple[np.ndarray, np.ndarray] | None = None) -> dict:
+                        angles: bool = True, transposed: tuple[np.ndarray, np.ndarray] | None = None,
+                        faces: np.ndarray | None = None) -> dict:
     """Fold-overs (triangles whose normal turned by more than 90 degrees), the smallest corner
     angle before and after, the largest change of any corner angle (degrees), the largest vertex
     move (in h), and the indices of the folded triangles. The rest mesh's normals and angles may
-    be passed in when known, and ``transposed`` = (F.T, normals.T), contiguous."""
+    be passed in when known, and ``transposed`` = (F.T, normals.T), contiguous; with ``faces``,
+    ``transposed`` holds only those faces' columns and only they are tested (the others keep
+    their rest shape)."""
     N0 = face_normals_areas(V, F)[0] if rest_normals is None else rest_normals
     Ft, Nt = (F.T, N0.T) if transposed is None else transposed
-    folded = _turned_over(Nt, X, Ft)
+    folded = np.flatnonzero(_turned_over(Nt, X, Ft))
+    if faces is not None:
+        folded = faces[folded]
     if angles:
         a0 = corner_angles(V, F) if rest_angles is None else rest_angles
         a1 = corner_angles(X, F)
         before, after, change = float(a0.min()), float(a1.min()), float(np.abs(a1 - a0).max())
     else:
         before = after = change = float("nan")
-    return {"foldovers": int(folded.sum()), "min_angle_before_deg": before,
+    return {"foldovers": len(folded), "min_angle_before_deg": before,
             "min_angle_after_deg": after, "max_angle_change_deg": change,
             "max_move_h": _largest_move(X, V) / h,
-            "folded_faces": np.flatnonzero(folded)}
+            "folded_faces": folded}
+
+
+def _moving_faces(mesh_key: str, rest: _RestMesh, fixed: np.ndarray) -> dict:
+    """``deformation_quality``'s ``transposed`` and ``faces`` for the triangles with a vertex that
+    is not fixed: a triangle of fixed vertices keeps its rest shape exactly (the deformers copy
+    them) and cannot fold. Kept while the mesh and the fixed set repeat (the live preview)."""
+    def build():
+        F = rest.sm.F
+        if not len(fixed):
+            return {"transposed": (rest.faces_t, rest.normals_t), "faces": None}
+        pinned = np.zeros(len(rest.sm.loose), bool)
+        pinned[fixed] = True
+        faces = np.flatnonzero(~pinned[F].all(axis=1))
+        return {"transposed": (np.ascontiguousarray(rest.faces_t[:, faces]),
+                               np.ascontiguousarray(rest.normals_t[:, faces])), "faces": faces}
+    return _MOVING.get((mesh_key, fixed), build)
 
 
 def _largest_move(X: np.ndarray, V: np.ndarray) -> float:

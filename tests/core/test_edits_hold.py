@@ -131,3 +131,19 @@ def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_me
     r = core.deform_to_curves(m.V, m.F, position=Q, rest=P, edges=E, t=t, curve_of_point=cur, method="arap",
                               closed=closed)
     assert r.quality["max_move_h"] < 6.0, r.quality["max_move_h"]  # measured 5.5 h (it was 17.9 h)
+
+
+def test_fold_overs_counted_on_the_moving_triangles_only_are_all_of_them(bumps):
+    """The fold-over count tests only triangles with a vertex that can move (a region of
+    interest pins the rest exactly): a move that folds gives the same count and the same
+    triangles as an independent test of every face."""
+    V, F, res, P, E, t, cur = bumps
+    pos = P.copy()
+    pos[cur == 0, 0] += 0.5  # far enough sideways to fold the surface beside the line
+    for roi in (0.0, 4.0):
+        r = core.deform_to_curves(V, F, position=pos, rest=P, edges=E, t=t, curve_of_point=cur,
+                                  method="laplacian_uniform", roi_distance=roi)
+        N0, N1 = face_normals_areas(V, F)[0], face_normals_areas(r.X, F)[0]
+        folded = np.flatnonzero(np.einsum("ij,ij->i", N0, N1) < 0)
+        assert len(folded) > 0, roi
+        assert r.quality["foldovers"] == len(folded) and np.array_equal(np.sort(r.quality["folded_faces"]), folded)
