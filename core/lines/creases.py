@@ -217,21 +217,28 @@ def _open_triangles(face_edges: np.ndarray, crease: np.ndarray, dih: np.ndarray)
     return out
 
 
+def _open_length(V: np.ndarray, verts: np.ndarray) -> float:
+    """Length of the polyline through V[verts] (not closed)."""
+    return float(np.linalg.norm(np.diff(V[verts], axis=0), axis=1).sum())
+
+
 def _without_detours(chains, V: np.ndarray, short: float):
     """The chains less the detours: open chains shorter than ``short`` whose two ends both lie on
     one other chain (a second way, one or two edges long, beside a crease through a band of
     thin triangles; a deformation would pull the two ways apart)."""
-    on = {}  # vertex -> chains through it
-    for c, (verts, _, _) in enumerate(chains):
-        for v in verts.tolist():
-            on.setdefault(v, set()).add(c)
-    out = []
-    for c, (verts, rows, closed) in enumerate(chains):  # one test per chain
-        if not closed and float(np.linalg.norm(np.diff(V[verts], axis=0), axis=1).sum()) < short:
-            if (on[int(verts[0])] & on[int(verts[-1])]) - {c}:
-                continue
-        out.append((verts, rows, closed))
-    return out
+    test = [c for c, (v, _, closed) in enumerate(chains) if not closed and _open_length(V, v) < short]
+    if not test:
+        return chains
+    verts = np.concatenate([v for v, _, _ in chains])  # (vertex, chain) pairs, sorted by vertex
+    owner = np.repeat(np.arange(len(chains)), [len(v) for v, _, _ in chains])
+    order = np.argsort(verts, kind="stable")
+    verts, owner = verts[order], owner[order]
+
+    def through(v):
+        return set(owner[np.searchsorted(verts, v):np.searchsorted(verts, v, side="right")].tolist())
+
+    drop = {c for c in test if (through(chains[c][0][0]) & through(chains[c][0][-1])) - {c}}  # a few
+    return [ch for c, ch in enumerate(chains) if c not in drop]
 
 
 def _end_direction(V: np.ndarray, verts: np.ndarray, reach: float) -> np.ndarray:
@@ -249,7 +256,7 @@ def _through_junctions(chains, kinds: np.ndarray, deg: np.ndarray, V: np.ndarray
     are the most nearly opposite, while at least STRAIGHT degrees apart; when a chain of
     ``branch`` or longer is left over, the junction is a corner and every chain ends there.
     Returns the joined chains (vertex order, edge rows, closed)."""
-    lengths = [float(np.linalg.norm(np.diff(V[v], axis=0), axis=1).sum()) for v, _, _ in chains]
+    lengths = [_open_length(V, v) for v, _, _ in chains]
     ends = {}  # junction vertex -> [(chain, which end, direction)]
     for c, (verts, _, closed) in enumerate(chains):
         if closed:
