@@ -64,7 +64,7 @@ class _RegionEdit(BackgroundWork):
         me = mesh_obj.data
         V, Ft, _, polys, tri_src = mesh_io.read_bound_mesh(mesh_obj, fo, with_polygons=True)
         flines = feature_io.feature_lines(fo.data, V, Ft)
-        _, poly_region = segment_by_lines(V, polys, flines)
+        poly_region, fresh = region_io.regions_for(mesh_obj, fo, lambda: segment_by_lines(V, polys, flines)[1])
         wanted = self._wanted(me, poly_region, in_edit)
         X0 = shape_keys.current_shape(mesh_obj)
         P0 = feature_io.point_vectors(fo.data)
@@ -97,8 +97,8 @@ class _RegionEdit(BackgroundWork):
             shape_keys.write_shape_key(mesh_obj, shape_keys.EDIT_KEY, res.X)
             if P is not None:
                 feature_io.set_point_vectors(fo.data, P)
-            # the labels used, so the panel and Select Feature Region agree with this edit
-            region_io.write_regions(mesh_obj, fo, poly_region)
+            if fresh:  # the labels used, so the panel and Select Feature Region agree with this edit
+                region_io.write_regions(mesh_obj, fo, poly_region)
             msgs = solve_messages(mesh_obj, res, t0, f"{label} (regions {wanted}){planarized}")
             conflicts = res.diagnostics.get("conflicts") or []
             if conflicts:

@@ -3,6 +3,8 @@ the signature of the lines it came from."""
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from . import feature_io, mesh_io
@@ -60,3 +62,14 @@ def read_regions(mesh_obj) -> np.ndarray | None:
     if len(reg):
         a.data.foreach_get("value", reg)
     return reg.astype(np.int64)
+
+
+def regions_for(mesh_obj, fo, segment: Callable[[], np.ndarray]) -> tuple[np.ndarray, bool]:
+    """((P,) region of every face, whether ``segment()`` made them now): the stored regions while
+    they come from the feature object's current lines, so an edit acts on the regions the panel
+    lists, as segmented with the options the user chose; else ``segment()`` (Object Mode)."""
+    if regions_current(mesh_obj, fo):
+        reg = read_regions(mesh_obj)
+        if reg is not None:
+            return reg, False
+    return segment(), True

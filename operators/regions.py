@@ -63,15 +63,17 @@ class MESH_OT_crestline_select_region(bpy.types.Operator):
         when the regions are missing or older than the lines; writes nothing. Object Mode."""
         me = ob.data
         fo = feature_io.find_feature_object(ob)
-        fresh = None
-        if fo is not None and not region_io.regions_current(ob, fo):  # no regions yet, or the lines changed
-            V, Ft, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
-            fresh = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, Ft))[1]
-            reg = fresh
-        else:
-            reg = region_io.read_regions(ob)
+        if fo is None:
+            reg, fresh = region_io.read_regions(ob), None
             if reg is None:
                 raise CrestlineError("The mesh has no regions yet: run Segment by Feature Lines first")
+        else:
+            def segment():  # no regions yet, or the lines changed since
+                V, Ft, _, polys, _ = mesh_io.read_bound_mesh(ob, fo, with_polygons=True)
+                return segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, Ft))[1]
+
+            reg, made = region_io.regions_for(ob, fo, segment)
+            fresh = reg if made else None
         count = int(reg.max()) + 1 if len(reg) else 0
         if self.region >= count:
             raise CrestlineError(f"region {self.region} does not exist: the mesh has {count} regions "

@@ -198,3 +198,24 @@ def test_picked_region_drives_the_region_edits(bumps, addon):
     bpy.ops.object.mode_set(mode="OBJECT")
     assert bpy.ops.mesh.crestline_pick_region(region=right) == {"FINISHED"}  # again: unpicked
     assert ob.crestline_region == -1
+
+
+def test_region_edits_act_on_the_stored_regions(bumps):
+    """A region edit uses the regions as segmented (with the user's options) while they come
+    from the current lines: with Minimum Region 613 the smaller bump's inside (612 faces) joins
+    region 0, so inverting region 0 changes it; the edit used to segment again with the
+    defaults (where region 0 is the outside only) and stored that over the user's regions."""
+    ob, fo, V, F = bumps
+    assert bpy.ops.mesh.crestline_segment(min_faces=613) == {"FINISHED"}
+    r = regions(ob)
+    assert r.max() == 1
+    cen = V[F].mean(1)
+    small = [np.linalg.norm(cen[:, :2] - [x, 0], axis=1) < 0.15 for x in (-0.7, 0.7)]
+    joined = next(s for s in small if (r[s] == 0).all())  # the bump whose inside is in region 0
+    assert bpy.ops.mesh.crestline_region_invert(region=0, iterations=15) == {"FINISHED"}
+    assert np.array_equal(regions(ob), r)  # the user's segmentation is kept
+    kb = ob.data.shape_keys.key_blocks["Crestline"]
+    X = np.empty(len(V) * 3, np.float32)
+    kb.data.foreach_get("co", X)
+    moved = np.linalg.norm(X.reshape(-1, 3) - V, axis=1) > 1e-4
+    assert moved[np.unique(F[joined])].mean() > 0.5  # it was edited with region 0
