@@ -14,7 +14,7 @@ from ..core import CrestlineError
 from ..core.editing.restore import restore_curvature
 from ..core.lines.segmentation import segment_by_lines
 from ..core.mesh import interior_vertices
-from . import feature_io, mesh_io, shape_keys
+from . import feature_io, mesh_io, region_io, shape_keys
 from .background import BackgroundWork, Work
 from .common import poll_lines
 from .curvature_run import solve_messages
@@ -64,7 +64,8 @@ class MESH_OT_crestline_restore_curvature(BackgroundWork, bpy.types.Operator):
         me.polygons.foreach_get("select", sel)
         if not sel.any():
             raise CrestlineError("Active Area 'Selected Regions': select faces of the region(s) in Edit Mode")
-        _, poly_region = segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, F))
+        poly_region, _ = region_io.regions_for(  # the user's regions, as the panel lists them
+            mesh_obj, fo, lambda: segment_by_lines(V, polys, feature_io.feature_lines(fo.data, V, F))[1])
         return interior_vertices(F, np.isin(poly_region, poly_region[sel])[tri_src], len(V))
 
     def plan(self, context) -> Work:
