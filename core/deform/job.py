@@ -287,7 +287,7 @@ def _turned_over(Nt: np.ndarray, X: np.ndarray, Ft: np.ndarray) -> np.ndarray:
     (3, m). Only the sign of N0 . ((x1 - x0) x (x2 - x0)) matters, so the cross products are not
     normalised (a degenerate face, cross product 0, never counts). With float32 rest normals
     (the live preview's) the positions are rounded to float32 first: the mesh as Blender stores
-    the shape key is the one counted, and the count costs half (1.2 against 2.0 ms at 62k faces)."""
+    the shape key is the one counted, with half the bytes gathered (1.2 against 1.6 ms at 62k faces)."""
     Xt = X.T.astype(np.float32) if Nt.dtype == np.float32 else X.T
     return face_normal_dots_t(Xt, Ft, Nt) < 0
 
