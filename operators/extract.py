@@ -115,7 +115,9 @@ def _crease_note(res) -> str:
                  "wider radius, as the float32 positions need")
     if st.get("creases"):
         nc = sum(ln.crease for ln in res.lines)
-        return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg)" if nc
+        bridged = st.get("crease_bridged_edges", 0)
+        gaps = f"; their gaps bridged over {bridged} less sharp edges" if bridged else ""
+        return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg{gaps})" if nc
                 else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)") + copy
     if "typical_dihedral_deg" in st:
         note = f"no crease lines (the mesh is rough: typical edge angle {st['typical_dihedral_deg']:.0f} deg)"

@@ -30,7 +30,15 @@ from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods, spread_neighbourhoods
 from ..progress import checkpoint, stage
-from .creases import BRIDGE_GAP, CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
+from .creases import (
+    BRIDGE_GAP,
+    CREASE_ANGLE,
+    auto_crease_angle,
+    clear_of_creases,
+    crease_edges,
+    crease_lines,
+    dihedral_angles,
+)
 from .curvature import (
     MAX_NEIGHBOURS,
     MIN_NEIGHBOURS,
@@ -347,6 +355,8 @@ def extract_feature_lines(
     if settings["creases"]:
         clines, on, crease = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
                                           min_length=min_length, dihedral=dihedral, gap=crease_gap)
+        sharp_mask = crease_edges(mesh, settings["crease_angle"], sharp_edges, dihedral)[0]
+        settings["crease_bridged_edges"] = int(np.count_nonzero(crease & ~sharp_mask))  # the gaps' edges
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()

@@ -121,4 +121,6 @@ def test_the_crease_gap_option_bridges_a_rounded_ridge(capsys):
         cv = bpy.data.objects["Roof Features"].data
         counts.append(int(curve_attr(cv, "crest_crease", dtype=bool).sum()))
         bpy.context.view_layer.objects.active = ob
+        report = capsys.readouterr().out
+        assert ("gaps bridged over 2 less sharp edges" in report) == (gap > 0), report
     assert counts == [1, 2], counts

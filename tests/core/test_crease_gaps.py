@@ -24,6 +24,7 @@ def test_a_ridge_rounded_over_a_few_vertices_is_one_crease():
     assert np.allclose(lines[0].points[:, 0], 0.0)  # the whole ridge, on its own vertices
     res = extract_feature_lines(V, F, creases=True)  # and through the extraction, with a gap of 0
     assert sum(ln.crease for ln in res.lines) == 1
+    assert res.settings["crease_bridged_edges"] == int((ridge & (dih < 35.0)).sum()) == 2  # reported
     assert sum(ln.crease for ln in extract_feature_lines(V, F, creases=True, crease_gap=0.0).lines) == 2
 
 
