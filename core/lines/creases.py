@@ -326,17 +326,17 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     comparable to a smooth line's integral of |k|); ``sharpness`` the mean dihedral angle in
     degrees. ``gap``: the longest gap (h) bridged in a broken crease (:func:`bridge_gaps`; 0:
     none). Lines run on through junctions where only short branches leave, and detours one or
-    two edges long beside a line are left out. Returns (lines,
-    (n,) bool crease vertices, (k,) bool crease edges of ``mesh.E``, bridges included)."""
+    two edges long beside a line are left out. Returns (lines, (n,) bool crease vertices, (k,)
+    bool crease edges of ``mesh.E``, bridges included, (k,) bool the bridges' edges)."""
     n = mesh.n_vertices
-    crease, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
-    if gap > 0:
-        crease = bridge_gaps(mesh, crease, dih, convex, angle, gap=gap)
+    strong, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
+    crease = bridge_gaps(mesh, strong, dih, convex, angle, gap=gap) if gap > 0 else strong
     crease = _open_triangles(mesh.face_edges, crease, dih)
+    bridged = crease & ~strong
     ids = np.flatnonzero(crease)
     on = np.zeros(n, bool)
     if not len(ids):
-        return [], on, crease
+        return [], on, crease, bridged
     E = mesh.E[ids]
     chains, deg = _chains(E, convex[ids], n)
     V, h = mesh.V, mesh.h
@@ -360,7 +360,7 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
         lines.append(FeatureLine(kind="ridge" if convex[ids[rows[0]]] else "valley", points=V[verts].copy(),
                                  edges=pe, t=t, closed=bool(closed), strength=float(np.sum(theta * elen) / h),
                                  sharpness=float(np.degrees(theta).mean()), length=length, crease=True))
-    return lines, on, crease
+    return lines, on, crease, bridged
 
 
 def clear_of_creases(lines, V: np.ndarray, crease_vertices: np.ndarray, h: float, clearance: float,

@@ -30,15 +30,7 @@ from ..errors import OptionError
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.neighbours import ring_neighbourhoods, spread_neighbourhoods
 from ..progress import checkpoint, stage
-from .creases import (
-    BRIDGE_GAP,
-    CREASE_ANGLE,
-    auto_crease_angle,
-    clear_of_creases,
-    crease_edges,
-    crease_lines,
-    dihedral_angles,
-)
+from .creases import BRIDGE_GAP, CREASE_ANGLE, auto_crease_angle, clear_of_creases, crease_lines, dihedral_angles
 from .curvature import (
     MAX_NEIGHBOURS,
     MIN_NEIGHBOURS,
@@ -353,10 +345,9 @@ def extract_feature_lines(
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
     walls, clines, on = None, [], None
     if settings["creases"]:
-        clines, on, crease = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
-                                          min_length=min_length, dihedral=dihedral, gap=crease_gap)
-        sharp_mask = crease_edges(mesh, settings["crease_angle"], sharp_edges, dihedral)[0]
-        settings["crease_bridged_edges"] = int(np.count_nonzero(crease & ~sharp_mask))  # the gaps' edges
+        clines, on, crease, bridged = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
+                                                   min_length=min_length, dihedral=dihedral, gap=crease_gap)
+        settings["crease_bridged_edges"] = int(np.count_nonzero(bridged))
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()

@@ -68,6 +68,6 @@ def test_the_rocker_arms_broken_rims_are_bridged(shared_meshes):
     assert (dih[on] >= BRIDGE_LOW * angle).all()
     sharp = dih > 40.0
     assert on[sharp].mean() >= 0.75, on[sharp].mean()
-    unbridged, _, _ = crease_lines(m, angle=angle, dihedral=(dih, convex), gap=0.0)
+    unbridged = crease_lines(m, angle=angle, dihedral=(dih, convex), gap=0.0)[0]
     assert covered(unbridged)[sharp].mean() < 0.6  # the pieces on their own (0.47 measured)
     assert crease_edges(m, angle, None, (dih, convex))[0].sum() < on.sum()
