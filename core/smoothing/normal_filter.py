@@ -20,6 +20,7 @@ fraction of a percent). Each iteration is a few sparse products over the face-pa
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 from functools import partial
 
@@ -30,7 +31,8 @@ from ..mesh import TriMesh, face_normals_areas
 from ..parallel import THREADS
 from ..progress import checkpoint, stage
 
-__all__ = ["SIGMA_R", "BENT_MAX", "bent_fraction", "filter_normals", "follow_normals", "denoise"]
+__all__ = ["SIGMA_R", "BENT_MAX", "BENT_EARLY", "BENT_EARLY_AT", "bent_fraction", "filter_normals", "follow_normals",
+           "denoise"]
 
 SIGMA_R = 0.35  # the range weight's width: normals differing by more (|n_i - n_j|, 0.35 ~ 20 deg) barely mix
 
@@ -76,8 +78,12 @@ def _neighbour_table(i: np.ndarray, j: np.ndarray, m: int) -> tuple[np.ndarray, 
 
 
 def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_r: float = SIGMA_R,
-                   cut_edges: np.ndarray | None = None, ring: str = "edge") -> np.ndarray:
+                   cut_edges: np.ndarray | None = None, ring: str = "edge",
+                   stop: tuple[int, Callable[[np.ndarray], bool]] | None = None) -> np.ndarray:
     """(m, 3) bilaterally filtered unit face normals of (V, mesh.F) (see the module docstring).
+
+    ``stop`` = (k, test): after k iterations the normals so far go to ``test``; when it returns
+    True they are returned at once (a caller that only needs a decision from them).
 
     ``ring`` "edge" (default: faces sharing an edge) or "vertex" (sharing a vertex: fewer
     iterations, each 4x dearer); ``cut_edges`` (k,) bool over ``mesh.E``: edges that feature
@@ -112,7 +118,14 @@ def filter_normals(mesh: TriMesh, V: np.ndarray, *, iterations: int = 40, sigma_
             checkpoint(it / iterations)
             parts = list(pool.map(partial(_filter_step, Nt, nbr, ws, inv), chunks))
             Nt = [np.concatenate([p[c] for p in parts]) for c in range(3)]
-    out = np.empty((m, 3))
+            if stop is not None and it + 1 == stop[0] and stop[1](_unordered(Nt, order)):
+                break
+    return _unordered(Nt, order)
+
+
+def _unordered(Nt: list[np.ndarray], order: np.ndarray) -> np.ndarray:
+    """(m, 3) float64 normals in face order from the three Morton-ordered float32 rows."""
+    out = np.empty((len(order), 3))
     out[order] = np.stack(Nt, axis=1)
     return out
 
@@ -230,6 +243,14 @@ def _volume(X: np.ndarray, F: np.ndarray) -> float:
 #: tessellation of a curved surface bends its normals everywhere, and the filter then keeps
 #: noise as if it were features.
 BENT_MAX = 0.1
+#: ... and the early answer: after BENT_EARLY_AT of the default 40 iterations, a fraction above
+#: BENT_EARLY is organic already (the filter stops there). Measured (bent after 20 / 40): every
+#: mesh Auto filters (fandisk, bumpy cube, capped cylinder, ellipsoid, torus, bump, roof, rounded
+#: box at 0.1 h) stays at or below 0.155 / 0.091 after 20; caught at 20: rocker arm, bunny,
+#: fertility (0.25-0.50 / 0.18-0.45, noise 0, 0.1, 0.3 h), rounded box at 0.3 h (0.26 / 0.20);
+#: Max Planck (0.19-0.20) and the filleted box (0.17-0.23) run on to 40.
+BENT_EARLY_AT = 20
+BENT_EARLY = 0.25
 
 
 def bent_fraction(mesh: TriMesh, N: np.ndarray) -> float:

@@ -37,7 +37,7 @@ from ..mesh.laplacian import uniform_laplacian
 from ..progress import checkpoint, stage
 from ..validation import as_indices, as_points
 from .cross_validation import cross_validated_smoothing, first_guess
-from .normal_filter import BENT_MAX, SIGMA_R, bent_fraction, denoise, filter_normals
+from .normal_filter import BENT_EARLY, BENT_EARLY_AT, BENT_MAX, SIGMA_R, bent_fraction, denoise, filter_normals
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 
@@ -268,8 +268,11 @@ def smooth_keeping_lines(
     t0 = time.perf_counter()
     if method in ("auto", "bilateral"):  # no Laplacian, no factorisation
         cut = _cut_edges(mesh, idx, w, point_line, line_omega, barrier_lines)
+        early = None
+        if method == "auto" and BENT_EARLY_AT < filter_iterations <= 2 * BENT_EARLY_AT:
+            early = (BENT_EARLY_AT, lambda N: bent_fraction(mesh, N) > BENT_EARLY)  # organic already
         with stage(0.0, 0.8):
-            N = filter_normals(mesh, V0, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut)
+            N = filter_normals(mesh, V0, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut, stop=early)
         if method == "bilateral" or bent_fraction(mesh, N) <= BENT_MAX:
             with stage(0.8, 1.0):
                 X = denoise(mesh, normals=N)
@@ -316,8 +319,10 @@ def smooth_keeping_lines(
     c = C @ V0 if use_lines else None  # the lines hold their (input) positions
     X = V0
 
+    detail = bool(lv.any())  # lambda 0 everywhere (the default): no L^T Lambda L Y term to form
+
     def step(Y, rtol=1e-10, guess=None):  # one solve; linear in Y without line rows (the cross-validated path)
-        rhs = L.T @ (lv[:, None] * (L @ Y))
+        rhs = L.T @ (lv[:, None] * (L @ Y)) if detail else np.zeros_like(Y)
         if use_lines:
             rhs = rhs + C.T @ ((om**2)[:, None] * c)
         if epsilon > 0:

@@ -210,6 +210,51 @@ def test_auto_smoothing_on_the_noisy_bunny_and_fandisk(shared_meshes):
         assert res.method == expect, name
 
 
+def test_the_filter_stops_where_its_normals_already_say_organic(shared_meshes):
+    """filter_normals' ``stop`` hands over the normals after k iterations, exactly those of a
+    k-iteration run, and returns them when told to; Auto stops its decision filter there on the
+    noisy bunny (bent fraction above BENT_EARLY after 20 of 40 iterations) and still runs the
+    plain Laplacian, while the fandisk's filter runs on to 40 (its normals flatten)."""
+    from core.smoothing import normal_filter as nf
+    from samples.meshfile import read_mesh
+    from samples.metrics import noisy
+
+    V, faces = read_mesh(shared_meshes / "libigl_bunny.off")
+    m = prepare_mesh(V, faces)
+    Vn, _ = noisy(m.V, m.F, 0.3)
+    mn = prepare_mesh(Vn, m.F)
+    seen = []
+    N20 = nf.filter_normals(mn, mn.V, iterations=40, stop=(20, lambda N: seen.append(N) or True))
+    assert len(seen) == 1 and np.array_equal(N20, nf.filter_normals(mn, mn.V, iterations=20))
+    N40 = nf.filter_normals(mn, mn.V, iterations=40, stop=(20, lambda N: False))
+    assert np.array_equal(N40, nf.filter_normals(mn, mn.V, iterations=40))
+    assert nf.bent_fraction(mn, N20) > nf.BENT_EARLY and nf.bent_fraction(mn, N40) > nf.BENT_MAX
+    calls = []
+    real = nf.filter_normals
+
+    def spy(*a, stop=None, **kw):  # records each early test's answer
+        if stop is None:
+            return real(*a, **kw)
+        k, test = stop
+        return real(*a, stop=(k, lambda N: calls.append((k, test(N))) or calls[-1][1]), **kw)
+
+    import core.smoothing.ridge_constrained as rc
+
+    E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
+    rc.filter_normals = spy
+    try:
+        assert smooth_keeping_lines(Vn, m.F, idx=E0, w=w0).method == "laplacian"
+        Vf, ff = read_mesh(shared_meshes / "libigl_fandisk.off")
+        fm = prepare_mesh(Vf, ff)
+        Fn, _ = noisy(fm.V, fm.F, 0.3)
+        fan = smooth_keeping_lines(Fn, fm.F, idx=E0, w=w0)
+        assert fan.method == "bilateral"
+        assert np.array_equal(fan.X, smooth_keeping_lines(Fn, fm.F, idx=E0, w=w0, method="bilateral").X)
+    finally:
+        rc.filter_normals = real
+    assert calls == [(nf.BENT_EARLY_AT, True), (nf.BENT_EARLY_AT, False)]  # the bunny stopped, the fandisk ran on
+
+
 def test_auto_on_organic_meshes_takes_the_solves_cross_validation_picks(shared_meshes):
     """Auto's plain Laplacian takes as many solves as generalized cross-validation picks, so it
     neither keeps the noise of a noisy scan nor smooths a clean one away: closer to the clean
