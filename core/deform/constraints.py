@@ -24,9 +24,15 @@ from ..lines.binding import bind_to_surface, edge_rows, valid_bindings
 from ..validation import as_indices, as_points
 from .junctions import JUNCTION_LENGTH, junction_displacements
 
-__all__ = ["CurveConstraints", "constraints_from_curves", "REST_ON_SURFACE"]
+__all__ = ["CurveConstraints", "constraints_from_curves", "REST_ON_SURFACE", "SPECK_LENGTH"]
 
 REST_ON_SURFACE = 1.0  # h: an unbound point's rest this close to the surface is projected from there
+#: h: an unmoved line shorter than this within ``junction_length`` of a moved point holds nothing. Its
+#: few points cannot keep a shape; they only pin the surface where a moved line pulls it. Measured on
+#: the shared rocker arm (its longest rim moved 5 h, ARAP): 15 folded triangles around two such
+#: specks (0.7 and 1.1 h long, crease pieces of a junction cluster 3.5-5 h from the rim), 1 without
+#: them. The same length as the network rule's short pieces (lines.creases).
+SPECK_LENGTH = 3.0
 
 
 @dataclass
@@ -125,6 +131,14 @@ def constraints_from_curves(
                             f"(bending back over {junction_length:g} h); {jn.n_shared} of them shared a mesh vertex "
                             "with a moved point")
     keep = np.ones(p, dtype=bool)
+    if junction_length > 0 and p and moved.any() and not free_unmoved_lines:
+        speck = _specks_near(rest, moved, curve_of_point, closed, h, junction_length)
+        if speck.any():
+            keep &= ~speck
+            n_specks = len(np.unique(curve_of_point[speck]))
+            warnings.append(f"{n_specks} unmoved lines shorter than {SPECK_LENGTH:g} h near the moved lines hold "
+                            "nothing (a few points cannot keep a shape; pinned, they would crease the surface "
+                            "the moved lines pull)")
     if free_unmoved_lines and p:
         moved_curve = np.zeros(curve_of_point.max() + 1, dtype=bool)
         moved_curve[curve_of_point[moved]] = True
@@ -148,6 +162,31 @@ def constraints_from_curves(
     return CurveConstraints(idx=idx[keep], w=w[keep], targets=targets[keep], moved=moved[keep],
                             fixed=np.nonzero(fixed)[0], n_projected=nproj, n_moved=int(moved.sum()),
                             projected=~rows.bound, n_follow=n_follow, warnings=warnings)
+
+
+def _specks_near(rest: np.ndarray, moved: np.ndarray, curve: np.ndarray, closed: np.ndarray | None, h: float,
+                 reach: float) -> np.ndarray:
+    """(p,) bool: the points of the unmoved curves shorter than SPECK_LENGTH h (rest arc length,
+    points consecutive per curve) with a point within ``reach`` h of a moved point."""
+    labels, c = np.unique(curve, return_inverse=True)
+    same = c[1:] == c[:-1]
+    seg = np.where(same, row_norms(np.diff(rest, axis=0)), 0.0)
+    length = np.bincount(c[1:], seg, len(labels))
+    if closed is not None and len(closed):  # the closing segment of a closed curve (closed: by curve label)
+        first = np.r_[0, np.flatnonzero(~same) + 1]
+        last = np.r_[first[1:] - 1, len(c) - 1]
+        lab = labels[c[first]]
+        loop = (lab < len(closed)) & np.asarray(closed, bool)[np.minimum(lab, len(closed) - 1)]
+        length += np.bincount(c[first], np.where(loop, row_norms(rest[last] - rest[first]), 0.0), len(labels))
+    moved_curve = np.bincount(c, moved, len(labels)) > 0
+    short = (length < SPECK_LENGTH * h) & ~moved_curve
+    cand = short[c]
+    if not cand.any():
+        return cand
+    d, _ = cKDTree(rest[moved]).query(rest[cand], distance_upper_bound=reach * h)
+    near = np.zeros(len(labels), bool)
+    near[c[cand][np.isfinite(d)]] = True
+    return near[c]
 
 
 @dataclass

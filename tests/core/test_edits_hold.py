@@ -133,6 +133,77 @@ def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_me
     assert r.quality["max_move_h"] < 6.0, r.quality["max_move_h"]  # measured 5.5 h (it was 17.9 h)
 
 
+def _grid(k: int = 41):
+    """A flat k x k grid of unit squares, each split into two triangles: (V, F)."""
+    x, y = np.meshgrid(np.arange(k, dtype=float), np.arange(k, dtype=float), indexing="ij")
+    V = np.stack([x.ravel(), y.ravel(), np.zeros(k * k)], 1)
+    i = np.arange(k - 1)[:, None] * k + np.arange(k - 1)[None, :]
+    a, b, c, d = i.ravel(), i.ravel() + k, i.ravel() + k + 1, i.ravel() + 1
+    return V, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
+
+
+def test_short_unmoved_lines_near_a_moved_line_hold_nothing():
+    """Points on grid vertices: a moved line (20 h), beside it 4 h away an unmoved line of 10 h
+    and a speck of 2 h, and 15 h away another speck. Only the near speck's rows go (with a
+    warning); the long unmoved line and the far speck still hold; with the junctions off
+    (junction_length 0) nothing is dropped."""
+    from core.deform.constraints import SPECK_LENGTH, constraints_from_curves
+
+    V, F = _grid()
+    k = 41
+    h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
+    lines = [[(10 + i, 20) for i in range(21)],  # moved
+             [(10 + i, 24) for i in range(11)],  # unmoved, 10 h long, 4 h away
+             [(33, 23), (34, 23), (35, 23)],  # a speck 2 h long, 3 h from the moved line's end
+             [(20, 36), (21, 36)]]  # a speck 16 h away
+    vid = np.array([x * k + y for ln in lines for x, y in ln])
+    cur = np.repeat(np.arange(len(lines)), [len(ln) for ln in lines])
+    E = np.stack([vid, np.where(vid + 1 < len(V), vid + 1, vid - 1)], 1)
+    E = np.sort(E, axis=1)
+    t = (E[:, 1] == vid).astype(float)
+    rest = V[vid]
+    pos = rest.copy()
+    pos[cur == 0, 2] += 3.0
+    assert 2.0 * h < SPECK_LENGTH * h
+    c = constraints_from_curves(V, F, pos, rest, E, t, cur, h=h)
+    held = np.isin(np.arange(len(V)), c.idx[c.w != 0])
+    line_vertices = [vid[cur == j] for j in range(len(lines))]
+    assert held[line_vertices[0]].all() and held[line_vertices[1]].all() and held[line_vertices[3]].all()
+    assert not held[line_vertices[2]].any()
+    assert any("1 unmoved lines shorter than" in w for w in c.warnings), c.warnings
+    c0 = constraints_from_curves(V, F, pos, rest, E, t, cur, h=h, junction_length=0.0)
+    assert len(c0.targets) == len(vid)
+
+
+def test_moving_the_rocker_arms_rim_folds_no_triangle_beside_its_junction_specks(shared_meshes):
+    """The rocker arm's longest line (a rim ridge) moved 5 h along its mean normal, defaults:
+    two crease specks (0.7 and 1.1 h long) 3.5-5 h from the rim held the surface still where
+    the rim pulls it, and ARAP folded 15 triangles there (the cotangent Laplacian 17). Now they
+    hold nothing: no fold with either method, and the rim follows its curve."""
+    from core.lines.binding import stack_lines
+    from samples.meshfile import read_mesh
+
+    V, faces = read_mesh(shared_meshes / "c3d_rocker-arm.obj")
+    m = prepare_mesh(V, faces)
+    res = core.extract_feature_lines(m.V, m.F)
+    P, E, t, cur = stack_lines(res.lines)
+    sl = cur == int(np.argmax([ln.length for ln in res.lines]))
+    N, A = face_normals_areas(m.V, m.F)
+    vn = np.zeros_like(m.V)
+    np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
+    nrm = ((1 - t[sl])[:, None] * vn[E[sl, 0]] + t[sl][:, None] * vn[E[sl, 1]]).mean(0)
+    Q = P.copy()
+    Q[sl] += 5 * m.h * nrm / np.linalg.norm(nrm)
+    closed = np.array([ln.closed for ln in res.lines])
+    for method in ("arap", "laplacian_cotan"):
+        r = core.deform_to_curves(m.V, m.F, position=Q, rest=P, edges=E, t=t, curve_of_point=cur, method=method,
+                                  closed=closed)
+        assert r.quality["foldovers"] == 0, (method, r.quality["foldovers"])
+        on = (1 - t[sl])[:, None] * r.X[E[sl, 0]] + t[sl][:, None] * r.X[E[sl, 1]]
+        assert np.linalg.norm(on - Q[sl], axis=1).mean() < 0.5 * m.h, method
+        assert any("shorter than" in w for w in r.warnings), r.warnings
+
+
 def test_fold_overs_counted_on_the_moving_triangles_only_are_all_of_them(bumps):
     """The fold-over count tests only triangles with a vertex that can move (a region of
     interest pins the rest exactly): a move that folds gives the same count and the same
