@@ -109,8 +109,11 @@ class MESH_OT_crestline_smooth(BackgroundWork, SceneDefaults, bpy.types.Operator
             how = f"{chosen}{' (Auto)' if method == 'auto' else ''}"
             if method == "auto" and res.method == "laplacian":
                 how += f", {res.iterations} solves by cross-validation"
+                if res.filter_folded:
+                    how += f"; the feature-preserving filter folded {res.filter_folded} thin triangles"
             return [("INFO", f"{mesh_obj.name}: smoothed ({how}) with {int(keep.sum())} line points, "
-                             f"{res.iterations} steps in {time.perf_counter() - t0:.2f} s ({res.backend})")]
+                             f"{res.iterations} steps in {time.perf_counter() - t0:.2f} s ({res.backend})")] + [
+                ("WARNING", f"{mesh_obj.name}: {w}") for w in res.warnings]
 
         return Work(compute, finish, size=len(V), what=f"smoothing '{mesh_obj.name}'", target=mesh_obj)
 

@@ -31,8 +31,8 @@ from ..mesh import TriMesh, face_normals_areas
 from ..parallel import THREADS
 from ..progress import checkpoint, stage
 
-__all__ = ["SIGMA_R", "BENT_MAX", "BENT_EARLY", "BENT_EARLY_AT", "bent_fraction", "filter_normals", "follow_normals",
-           "denoise"]
+__all__ = ["SIGMA_R", "BENT_MAX", "BENT_EARLY", "BENT_EARLY_AT", "FOLDED_MAX", "bent_fraction", "filter_normals",
+           "folded_faces", "follow_normals", "denoise"]
 
 SIGMA_R = 0.35  # the range weight's width: normals differing by more (|n_i - n_j|, 0.35 ~ 20 deg) barely mix
 
@@ -260,6 +260,22 @@ def bent_fraction(mesh: TriMesh, N: np.ndarray) -> float:
         return 0.0
     c = np.einsum("ij,ij->i", N[ef[:, 0]], N[ef[:, 1]])
     return float(np.mean((c < np.cos(np.radians(5.0))) & (c > np.cos(np.radians(30.0)))))
+
+
+#: Auto: the largest fraction of triangles the filter's vertex update may fold (turn against
+#: their filtered normals) for its result to be used. Long thin triangles (a CAD export's, or the
+#: analytic rounded box's: a tenth of them over 47:1) have normals a small vertex move turns
+#: over, and the vertices cannot follow theirs. Measured after the default 40 + 10 iterations, 0,
+#: 0.1, 0.2, 0.3 h noise: rounded box 6k / 20k / 50k 0.18-3.9 % (0.1 h: 21 and 395 triangles, where
+#: the plain Laplacian is also closer: RMS 0.026 against 0.036 h and 0.025 against 0.029 h);
+#: fandisk, capped cylinder, bumpy cube, ellipsoid, torus, bump, roof, filleted box: at most
+#: 0.055 % (fandisk at 0.3 h: 8 triangles).
+FOLDED_MAX = 1e-3
+
+
+def folded_faces(X: np.ndarray, F: np.ndarray, N: np.ndarray) -> int:
+    """The triangles of (X, F) whose normal points against N (m, 3), their filtered normals."""
+    return int(np.count_nonzero(np.einsum("ij,ij->i", face_normals_areas(X, F)[0], N) < 0))
 
 
 def denoise(mesh: TriMesh, *, iterations: int = 40, sigma_r: float = SIGMA_R, vertex_iterations: int = 10,

@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import partial
 
 import numpy as np
@@ -37,7 +37,17 @@ from ..mesh.laplacian import uniform_laplacian
 from ..progress import checkpoint, stage
 from ..validation import as_indices, as_points
 from .cross_validation import cross_validated_smoothing, first_guess
-from .normal_filter import BENT_EARLY, BENT_EARLY_AT, BENT_MAX, SIGMA_R, bent_fraction, denoise, filter_normals
+from .normal_filter import (
+    BENT_EARLY,
+    BENT_EARLY_AT,
+    BENT_MAX,
+    FOLDED_MAX,
+    SIGMA_R,
+    bent_fraction,
+    denoise,
+    filter_normals,
+    folded_faces,
+)
 
 __all__ = ["SMOOTH_METHODS", "PAPER_PRESET", "SmoothResult", "smooth_keeping_lines"]
 
@@ -58,6 +68,10 @@ class SmoothResult:
     solve_seconds: float
     iterations: int
     method: str = ""  # the method that ran ("auto" resolves to "bilateral" or "laplacian")
+    #: triangles the filter's vertex update turned against their filtered normals (bilateral; for
+    #: Auto, also when that made it run the plain Laplacian instead)
+    filter_folded: int = 0
+    warnings: list[str] = field(default_factory=list)
 
 
 def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
@@ -273,14 +287,21 @@ def smooth_keeping_lines(
             early = (BENT_EARLY_AT, lambda N: bent_fraction(mesh, N) > BENT_EARLY)  # organic already
         with stage(0.0, 0.8):
             N = filter_normals(mesh, V0, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut, stop=early)
+        folded = 0
         if method == "bilateral" or bent_fraction(mesh, N) <= BENT_MAX:
             with stage(0.8, 1.0):
                 X = denoise(mesh, normals=N)
-            if lam > 0:
-                X = lam * V0 + (1.0 - lam) * X
-            return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations,
-                                "bilateral")
-        method = "laplacian"  # organic: the filter would keep the noise (see BENT_MAX)
+            folded = folded_faces(X, mesh.F, N)
+            if method == "bilateral" or folded <= FOLDED_MAX * len(mesh.F):
+                if lam > 0:
+                    X = lam * V0 + (1.0 - lam) * X
+                warn = [f"{folded} triangles folded: the vertices could not follow the filtered normals there "
+                        "(long thin triangles); Auto or Plain Laplacian smooth them without folds"] if folded else []
+                return SmoothResult(X, False, "normal filter", 0.0, time.perf_counter() - t0, filter_iterations,
+                                    "bilateral", folded, warn)
+        # organic (the filter would keep the noise, see BENT_MAX), or a tessellation whose thin
+        # triangles the filter's vertex update folds (FOLDED_MAX): the plain Laplacian
+        method = "laplacian"
         fallback = True
     else:
         fallback = False
@@ -346,4 +367,4 @@ def smooth_keeping_lines(
         X = X.copy()
         X[loose] = V0[loose]
     return SmoothResult(X, bool(built), sol.backend, sol.factor_seconds if built else 0.0,
-                        time.perf_counter() - t1, iterations, method)
+                        time.perf_counter() - t1, iterations, method, folded if fallback else 0)

@@ -7,7 +7,7 @@ from core import extract_feature_lines
 from core.errors import OptionError
 from core.linalg.cache import FactorCache
 from core.lines.binding import stack_lines
-from core.mesh import prepare_mesh
+from core.mesh import face_normals_areas, prepare_mesh
 from core.smoothing.ridge_constrained import PAPER_PRESET, smooth_keeping_lines
 from samples import shapes
 
@@ -253,6 +253,34 @@ def test_the_filter_stops_where_its_normals_already_say_organic(shared_meshes):
     finally:
         rc.filter_normals = real
     assert calls == [(nf.BENT_EARLY_AT, True), (nf.BENT_EARLY_AT, False)]  # the bunny stopped, the fandisk ran on
+
+
+def test_auto_does_not_use_a_filter_result_that_folds_thin_triangles():
+    """The analytic rounded box's tessellation has long thin triangles (a tenth over 47:1, as in
+    CAD exports). With 0.1 h noise its filtered normals bend little (Auto's first test says
+    "filter"), but the vertices cannot follow them there: the filter's result folds 1 % of the
+    triangles (395). Auto then runs the plain Laplacian (no fold, closer to the clean surface)
+    and says why; the named filter method still runs, and warns."""
+    from core.smoothing.normal_filter import FOLDED_MAX
+    from samples.metrics import crease_band, denoise_errors, noisy
+
+    m = prepare_mesh(*shapes.rounded_box(20000))
+    Vn, h = noisy(m.V, m.F, 0.3 / 3)
+    E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
+    Nc = face_normals_areas(m.V, m.F)[0]
+
+    def flips(X):
+        return int(np.sum(np.einsum("ij,ij->i", face_normals_areas(X, m.F)[0], Nc) < 0))
+
+    auto = smooth_keeping_lines(Vn, m.F, idx=E0, w=w0)
+    named = smooth_keeping_lines(Vn, m.F, idx=E0, w=w0, method="bilateral")
+    assert auto.method == "laplacian" and auto.filter_folded > 5 * FOLDED_MAX * len(m.F) and not auto.warnings
+    assert named.method == "bilateral" and named.filter_folded == auto.filter_folded
+    assert flips(named.X) > 100 and any("triangles folded" in w for w in named.warnings)
+    assert flips(auto.X) == 0
+    band = crease_band(m.V, m.F)
+    rms = [denoise_errors(r.X, m.V, m.F, band, h)["rms_h"] for r in (auto, named)]
+    assert rms[0] < rms[1], rms
 
 
 def test_auto_on_organic_meshes_takes_the_solves_cross_validation_picks(shared_meshes):
