@@ -104,3 +104,24 @@ def test_auto_on_a_noisy_scan_reports_the_cross_validated_solves(capsys):
     band = crease_band(m.V, m.F)
     a, p = (denoise_errors(X, m.V, m.F, band, h)["rms_h"] for X in (auto, plain))
     assert a < 0.95 * p, (a, p)
+
+
+def test_a_filter_result_that_folds_thin_triangles_is_reported(capsys):
+    """The analytic rounded box (long thin triangles) with 0.1 h noise: Auto's report says the
+    plain Laplacian ran because the feature-preserving filter folded thin triangles; the named
+    Feature-Preserving method still writes its result, with a warning that counts the folds."""
+    from samples import shapes
+    from samples.metrics import noisy
+
+    m = prepare_mesh(*shapes.rounded_box(20000))
+    Vn, _ = noisy(m.V, m.F, 0.1)
+    ob = mesh_object("Box", Vn, m.F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    bpy.context.view_layer.objects.active = ob
+    capsys.readouterr()
+    assert bpy.ops.mesh.crestline_smooth() == {"FINISHED"}
+    out = capsys.readouterr().out
+    assert "Plain Laplacian (Auto)" in out and "filter folded" in out, out
+    assert bpy.ops.mesh.crestline_smooth(smooth_method="bilateral") == {"FINISHED"}
+    out = capsys.readouterr().out
+    assert "Feature-Preserving" in out and "triangles folded" in out, out
