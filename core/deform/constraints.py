@@ -33,6 +33,7 @@ REST_ON_SURFACE = 1.0  # h: an unbound point's rest this close to the surface is
 #: specks (0.7 and 1.1 h long, crease pieces of a junction cluster 3.5-5 h from the rim), 1 without
 #: them. The same length as the network rule's short pieces (lines.creases).
 SPECK_LENGTH = 3.0
+_SPECKS = SameInputs()  # the points of such lines, while the moved set is the same (live preview)
 
 
 @dataclass
@@ -132,7 +133,9 @@ def constraints_from_curves(
                             "with a moved point")
     keep = np.ones(p, dtype=bool)
     if junction_length > 0 and p and moved.any() and not free_unmoved_lines:
-        speck = _specks_near(rest, moved, curve_of_point, closed, h, junction_length)
+        speck = _SPECKS.get((rest, moved, curve_of_point, None if closed is None else np.asarray(closed, bool),
+                             float(h), float(junction_length)),
+                            lambda: _specks_near(rest, moved, curve_of_point, closed, h, junction_length))
         if speck.any():
             keep &= ~speck
             n_specks = len(np.unique(curve_of_point[speck]))
