@@ -93,6 +93,27 @@ def test_erase_on_a_thin_flap_stays_on_its_sheet(flap):
     assert e.foldovers == folds and e.worst_angle_deg <= worst_changed + 1e-9
 
 
+def _rocker_rim_moved(shared_meshes):
+    """The rocker arm with its default lines, the longest (a rim ridge) moved 5 h along its mean
+    normal: (mesh, rest points, edges, t, curve of each point, the moved points, their new
+    positions with the rest, closed by curve)."""
+    from core.lines.binding import stack_lines
+    from samples.meshfile import read_mesh
+
+    V, faces = read_mesh(shared_meshes / "c3d_rocker-arm.obj")
+    m = prepare_mesh(V, faces)
+    res = core.extract_feature_lines(m.V, m.F)
+    P, E, t, cur = stack_lines(res.lines)
+    sl = cur == int(np.argmax([ln.length for ln in res.lines]))
+    N, A = face_normals_areas(m.V, m.F)
+    vn = np.zeros_like(m.V)
+    np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
+    nrm = ((1 - t[sl])[:, None] * vn[E[sl, 0]] + t[sl][:, None] * vn[E[sl, 1]]).mean(0)
+    Q = P.copy()
+    Q[sl] += 5 * m.h * nrm / np.linalg.norm(nrm)
+    return m, P, E, t, cur, sl, Q, np.array([ln.closed for ln in res.lines])
+
+
 def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_meshes):
     """The rocker arm's longest line (a rim ridge) moved 5 h along its mean normal: the valley
     beside it follows over its falloff. Its consecutive points sit on edges around common
@@ -101,22 +122,9 @@ def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_me
     high for a 5 h edit and 34 folded triangles. Now every pair of a line's points within 1 h of
     each other follows within the falloff's own slope, and nothing moves much further than 5 h."""
     from core.deform.junctions import JUNCTION_LENGTH, junction_displacements
-    from core.lines.binding import edge_rows, stack_lines
-    from samples.meshfile import read_mesh
+    from core.lines.binding import edge_rows
 
-    V, faces = read_mesh(shared_meshes / "c3d_rocker-arm.obj")
-    m = prepare_mesh(V, faces)
-    res = core.extract_feature_lines(m.V, m.F)
-    P, E, t, cur = stack_lines(res.lines)
-    c = int(np.argmax([ln.length for ln in res.lines]))
-    sl = cur == c
-    N, A = face_normals_areas(m.V, m.F)
-    vn = np.zeros_like(m.V)
-    np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
-    nrm = ((1 - t[sl])[:, None] * vn[E[sl, 0]] + t[sl][:, None] * vn[E[sl, 1]]).mean(0)
-    Q = P.copy()
-    Q[sl] += 5 * m.h * nrm / np.linalg.norm(nrm)
-    closed = np.array([ln.closed for ln in res.lines])
+    m, P, E, t, cur, sl, Q, closed = _rocker_rim_moved(shared_meshes)
     idx, w = edge_rows(E, t)
     jn = junction_displacements(P, Q, idx, w, sl, cur, closed, m.h)
     assert jn.n_lines >= 1
@@ -180,21 +188,7 @@ def test_moving_the_rocker_arms_rim_folds_no_triangle_beside_its_junction_specks
     two crease specks (0.7 and 1.1 h long) 3.5-5 h from the rim held the surface still where
     the rim pulls it, and ARAP folded 15 triangles there (the cotangent Laplacian 17). Now they
     hold nothing: no fold with either method, and the rim follows its curve."""
-    from core.lines.binding import stack_lines
-    from samples.meshfile import read_mesh
-
-    V, faces = read_mesh(shared_meshes / "c3d_rocker-arm.obj")
-    m = prepare_mesh(V, faces)
-    res = core.extract_feature_lines(m.V, m.F)
-    P, E, t, cur = stack_lines(res.lines)
-    sl = cur == int(np.argmax([ln.length for ln in res.lines]))
-    N, A = face_normals_areas(m.V, m.F)
-    vn = np.zeros_like(m.V)
-    np.add.at(vn, m.F.ravel(), np.repeat(N * A[:, None], 3, 0))
-    nrm = ((1 - t[sl])[:, None] * vn[E[sl, 0]] + t[sl][:, None] * vn[E[sl, 1]]).mean(0)
-    Q = P.copy()
-    Q[sl] += 5 * m.h * nrm / np.linalg.norm(nrm)
-    closed = np.array([ln.closed for ln in res.lines])
+    m, P, E, t, cur, sl, Q, closed = _rocker_rim_moved(shared_meshes)
     for method in ("arap", "laplacian_cotan"):
         r = core.deform_to_curves(m.V, m.F, position=Q, rest=P, edges=E, t=t, curve_of_point=cur, method=method,
                                   closed=closed)
