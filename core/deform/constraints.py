@@ -29,9 +29,10 @@ __all__ = ["CurveConstraints", "constraints_from_curves", "REST_ON_SURFACE", "SP
 REST_ON_SURFACE = 1.0  # h: an unbound point's rest this close to the surface is projected from there
 #: h: an unmoved line shorter than this within ``junction_length`` of a moved point holds nothing. Its
 #: few points cannot keep a shape; they only pin the surface where a moved line pulls it. Measured on
-#: the shared rocker arm (its longest rim moved 5 h, ARAP): 15 folded triangles around two such
-#: specks (0.7 and 1.1 h long, crease pieces of a junction cluster 3.5-5 h from the rim), 1 without
-#: them. The same length as the network rule's short pieces (lines.creases).
+#: the shared rocker arm (its longest rim moved 5 h): 15 folded triangles with ARAP (17 with the
+#: cotangent Laplacian) around two such specks (0.7 and 1.1 h long, crease pieces of a junction
+#: cluster 3.5-5 h from the rim); none when they hold nothing. The same length as the network
+#: rule's short pieces (lines.creases).
 SPECK_LENGTH = 3.0
 _SPECKS = SameInputs()  # the points of such lines, while the moved set is the same (live preview)
 
