@@ -246,9 +246,10 @@ BENT_MAX = 0.1
 #: ... and the early answer: after BENT_EARLY_AT of the default 40 iterations, a fraction above
 #: BENT_EARLY is organic already (the filter stops there). Measured (bent after 20 / 40): every
 #: mesh Auto filters (fandisk, bumpy cube, capped cylinder, ellipsoid, torus, bump, roof, rounded
-#: box at 0.1 h) stays at or below 0.155 / 0.091 after 20; caught at 20: rocker arm, bunny,
-#: fertility (0.25-0.50 / 0.18-0.45, noise 0, 0.1, 0.3 h), rounded box at 0.3 h (0.26 / 0.20);
-#: Max Planck (0.19-0.20) and the filleted box (0.17-0.23) run on to 40.
+#: box at 0.1 h) stays at or below 0.155 / 0.091 after 20; caught at 20: bunny and fertility
+#: (0.30-0.50, noise 0, 0.1, 0.3 h), the rocker arm at 0 and 0.1 h (0.28-0.30), the rounded box
+#: at 0.3 h (0.26 / 0.20); the rocker arm at 0.3 h (0.245), Max Planck (0.19-0.20) and the
+#: filleted box (0.17-0.23) run on to 40.
 BENT_EARLY_AT = 20
 BENT_EARLY = 0.25
 
