@@ -75,7 +75,8 @@ def constraints_from_curves(
     ``moved_tol``, ``roi_distance`` and ``junction_length`` are in units of h. With
     ``roi_distance > 0`` only the vertices within that distance of a moved point are free; the
     rest are pinned. Unmoved lines that meet a moved one bend to meet it over
-    ``junction_length`` (junctions.py; 0: they hold still, contradicting rows and all).
+    ``junction_length`` (junctions.py; 0: they hold still, contradicting rows and all), and
+    unmoved lines shorter than SPECK_LENGTH h within that distance of a moved point hold nothing.
     ``closed`` (c,) marks closed curves (for arc lengths along them). ``mesh_key``: a content
     key of (V, F) (and so of ``mesh_keys``), when the caller has one: the cached binding rows are
     then matched by it instead of by comparing the mesh arrays (0.5 ms an edit at 31k).
