@@ -282,13 +282,14 @@ def smooth_keeping_lines(
     t0 = time.perf_counter()
     if method in ("auto", "bilateral"):  # no Laplacian, no factorisation
         cut = _cut_edges(mesh, idx, w, point_line, line_omega, barrier_lines)
-        early = None
+        early, said = None, []  # said: the early test's answer, once asked
         if method == "auto" and BENT_EARLY_AT < filter_iterations <= 2 * BENT_EARLY_AT:
-            early = (BENT_EARLY_AT, lambda N: bent_fraction(mesh, N) > BENT_EARLY)  # organic already
+            early = (BENT_EARLY_AT, lambda N: said.append(bent_fraction(mesh, N) > BENT_EARLY) or said[-1])
         with stage(0.0, 0.8):
             N = filter_normals(mesh, V0, iterations=filter_iterations, sigma_r=sigma_r, cut_edges=cut, stop=early)
         folded = 0
-        if method == "bilateral" or bent_fraction(mesh, N) <= BENT_MAX:
+        organic = said == [True] or (method == "auto" and bent_fraction(mesh, N) > BENT_MAX)
+        if method == "bilateral" or not organic:
             with stage(0.8, 1.0):
                 X = denoise(mesh, normals=N)
             folded = folded_faces(X, mesh.F, N)

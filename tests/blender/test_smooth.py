@@ -79,6 +79,17 @@ def test_selected_lines_and_per_line_weights(noisy_fandisk):
     assert bpy.ops.mesh.crestline_smooth(smooth_lines="selected") == {"FINISHED"}
 
 
+def _extract_then_smooth(name, V, F, capsys):
+    """A mesh object from (V, F), its lines extracted, then Smooth Keeping Features with the
+    defaults: (the object, what the smoothing reported)."""
+    ob = mesh_object(name, V, F)
+    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
+    bpy.context.view_layer.objects.active = ob
+    capsys.readouterr()
+    assert bpy.ops.mesh.crestline_smooth() == {"FINISHED"}
+    return ob, capsys.readouterr().out
+
+
 def test_auto_on_a_noisy_scan_reports_the_cross_validated_solves(capsys):
     """An organic mesh: Auto runs the plain Laplacian with the solve count cross-validation
     picked (4 on the shared bunny with 0.3 h noise), says so, and lands closer to the clean
@@ -91,12 +102,7 @@ def test_auto_on_a_noisy_scan_reports_the_cross_validated_solves(capsys):
     V, faces = read_mesh(path)
     m = prepare_mesh(V, faces)
     Vn, h = noisy(m.V, m.F, 0.3)
-    ob = mesh_object("Bunny", Vn, m.F)
-    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
-    bpy.context.view_layer.objects.active = ob
-    capsys.readouterr()
-    assert bpy.ops.mesh.crestline_smooth() == {"FINISHED"}
-    out = capsys.readouterr().out
+    ob, out = _extract_then_smooth("Bunny", Vn, m.F, capsys)
     assert "Plain Laplacian (Auto), " in out and " solves by cross-validation" in out, out
     auto = key(ob, "Crestline Smooth").astype(float)
     assert bpy.ops.mesh.crestline_smooth(smooth_method="laplacian") == {"FINISHED"}
@@ -115,12 +121,7 @@ def test_a_filter_result_that_folds_thin_triangles_is_reported(capsys):
 
     m = prepare_mesh(*shapes.rounded_box(20000))
     Vn, _ = noisy(m.V, m.F, 0.1)
-    ob = mesh_object("Box", Vn, m.F)
-    assert bpy.ops.mesh.crestline_extract() == {"FINISHED"}
-    bpy.context.view_layer.objects.active = ob
-    capsys.readouterr()
-    assert bpy.ops.mesh.crestline_smooth() == {"FINISHED"}
-    out = capsys.readouterr().out
+    _, out = _extract_then_smooth("Box", Vn, m.F, capsys)
     assert "Plain Laplacian (Auto)" in out and "filter folded" in out, out
     assert bpy.ops.mesh.crestline_smooth(smooth_method="bilateral") == {"FINISHED"}
     out = capsys.readouterr().out

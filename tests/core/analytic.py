@@ -50,3 +50,13 @@ def bump_valley_radius(height=0.3, sigma=0.25):
         return -f2 / (1 + f1 * f1) ** 1.5  # convex-positive with the normal pointing up
 
     return minimize_scalar(kr, bounds=(0.3, 0.7), method="bounded", options={"xatol": 1e-10}).x
+
+
+def planar_grid(k: int = 40):
+    """A unit-spaced planar grid of k x k quads, each split into two triangles: (V, F), with
+    (k + 1)^2 vertices, vertex (x, y) at index x (k + 1) + y."""
+    x, y = np.meshgrid(np.arange(k + 1.0), np.arange(k + 1.0), indexing="ij")
+    V = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
+    g = (np.arange(k)[:, None] * (k + 1) + np.arange(k)[None, :]).ravel()
+    F = np.concatenate([np.stack([g, g + k + 1, g + k + 2], 1), np.stack([g, g + k + 2, g + 1], 1)])
+    return V, F

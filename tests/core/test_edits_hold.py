@@ -141,24 +141,17 @@ def test_unmoved_lines_bend_smoothly_where_their_points_share_vertices(shared_me
     assert r.quality["max_move_h"] < 6.0, r.quality["max_move_h"]  # measured 5.5 h (it was 17.9 h)
 
 
-def _grid(k: int = 41):
-    """A flat k x k grid of unit squares, each split into two triangles: (V, F)."""
-    x, y = np.meshgrid(np.arange(k, dtype=float), np.arange(k, dtype=float), indexing="ij")
-    V = np.stack([x.ravel(), y.ravel(), np.zeros(k * k)], 1)
-    i = np.arange(k - 1)[:, None] * k + np.arange(k - 1)[None, :]
-    a, b, c, d = i.ravel(), i.ravel() + k, i.ravel() + k + 1, i.ravel() + 1
-    return V, np.concatenate([np.stack([a, b, c], 1), np.stack([a, c, d], 1)])
-
-
 def test_short_unmoved_lines_near_a_moved_line_hold_nothing():
     """Points on grid vertices: a moved line (20 h), beside it 4 h away an unmoved line of 10 h
     and a speck of 2 h, and 15 h away another speck. Only the near speck's rows go (with a
     warning); the long unmoved line and the far speck still hold; with the junctions off
     (junction_length 0) nothing is dropped."""
+    from analytic import planar_grid
+
     from core.deform.constraints import SPECK_LENGTH, constraints_from_curves
 
-    V, F = _grid()
-    k = 41
+    V, F = planar_grid(40)
+    k = 41  # vertices a side
     h = float(np.mean(np.linalg.norm(V[F[:, 0]] - V[F[:, 1]], axis=1)))
     lines = [[(10 + i, 20) for i in range(21)],  # moved
              [(10 + i, 24) for i in range(11)],  # unmoved, 10 h long, 4 h away

@@ -265,7 +265,7 @@ def test_auto_does_not_use_a_filter_result_that_folds_thin_triangles():
     from samples.metrics import crease_band, denoise_errors, noisy
 
     m = prepare_mesh(*shapes.rounded_box(20000))
-    Vn, h = noisy(m.V, m.F, 0.3 / 3)
+    Vn, h = noisy(m.V, m.F, 0.1)
     E0, w0 = np.zeros((0, 2), int), np.zeros((0, 2))
     Nc = face_normals_areas(m.V, m.F)[0]
 

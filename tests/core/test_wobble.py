@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+from analytic import planar_grid
 
 from core import extract_feature_lines
 from core.lines.feature_line import FeatureLine
@@ -12,12 +13,8 @@ from samples.meshfile import read_mesh
 
 
 def _grid(k=40):
-    """A unit-spaced planar grid of k x k quads split into triangles: (V, F)."""
-    x, y = np.meshgrid(np.arange(k + 1.0), np.arange(k + 1.0), indexing="ij")
-    V = np.stack([x.ravel(), y.ravel(), np.zeros(x.size)], 1)
-    g = (np.arange(k)[:, None] * (k + 1) + np.arange(k)[None, :]).ravel()
-    F = np.concatenate([np.stack([g, g + k + 1, g + k + 2], 1), np.stack([g, g + k + 2, g + 1], 1)])
-    return V, F, k
+    """A unit-spaced planar grid of k x k quads split into triangles: (V, F, k)."""
+    return (*planar_grid(k), k)
 
 
 def _line_on_vertical_edges(V, k, y, closed=False):
