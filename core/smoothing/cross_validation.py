@@ -31,9 +31,11 @@ after ``NORMAL_STEP`` at the least (the first scores wait for those normals).
 from __future__ import annotations
 
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 
 import numpy as np
 
+from ..parallel import THREADS
 from ..progress import checkpoint
 
 __all__ = ["GCV_MAX_STEPS", "cross_validated_smoothing", "first_guess", "probe_count"]
@@ -81,6 +83,14 @@ def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.nd
     m = max(int(scored.sum()), 1)
     Z = np.random.default_rng(seed).choice([-1.0, 1.0], size=(n, probes))
     Z[~scored] = 0.0
+    if probe_step is None or THREADS <= 1:
+        return _steps(step, probe_step, normals_of, Y, Z, m, max_steps, guesses, None)
+    with ThreadPoolExecutor(1) as pool:
+        return _steps(step, probe_step, normals_of, Y, Z, m, max_steps, guesses, pool)
+
+
+def _steps(step, probe_step, normals_of, Y, Z, m, max_steps, guesses, pool):
+    """The loop of :func:`cross_validated_smoothing`; ``pool`` (or None) runs the probes' solves."""
     X, SZ, N = Y, Z, None
     hx, hz = [], []  # with ``guesses``: the last steps, for each solve's first guess
     early: list[tuple[np.ndarray, float]] = []  # (X_k, 1 - tr(S^k) / m) until the normals are known
@@ -95,8 +105,11 @@ def cross_validated_smoothing(step: Callable[[np.ndarray], np.ndarray], Y: np.nd
             g = {"guess": None if gx is None else np.concatenate([gx, gz], axis=1)} if guesses else {}
             both = step(np.concatenate([X, SZ], axis=1), **g)
             X, SZ = np.ascontiguousarray(both[:, :3]), both[:, 3:]  # X alone: the kept shapes hold no probes
-        else:
-            X, SZ = (step(X, guess=gx), probe_step(SZ, guess=gz)) if guesses else (step(X), probe_step(SZ))
+        else:  # on the pool, the probes' solve runs beside the positions' (their kernels release the GIL)
+            g = ({"guess": gx}, {"guess": gz}) if guesses else ({}, {})
+            probe = pool.submit(probe_step, SZ, **g[1]) if pool is not None else None
+            X = step(X, **g[0])
+            SZ = probe.result() if probe is not None else probe_step(SZ, **g[1])
         early.append((X, 1.0 - float(np.mean(np.sum(Z * SZ, axis=0))) / m))
         if N is None and k < min(NORMAL_STEP, max_steps):
             continue

@@ -26,7 +26,6 @@ from functools import partial
 
 import numpy as np
 import scipy.sparse as sp
-import scipy.sparse.linalg as spla
 
 from ..errors import OptionError, SolverError, StaleFactorizationError
 from ..linalg.cache import DEFAULT_CACHE, FactorCache
@@ -34,6 +33,7 @@ from ..linalg.solvers import SPDSolver, array_key
 from ..lines.binding import rows_matrix
 from ..mesh import TriMesh, prepare_mesh
 from ..mesh.laplacian import uniform_laplacian
+from ..parallel import blocks, map_blocks
 from ..progress import checkpoint, stage
 from ..validation import as_indices, as_points
 from .cross_validation import cross_validated_smoothing, first_guess
@@ -85,26 +85,54 @@ def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
     return lv
 
 
+def _pcg(A: sp.csr_matrix, d: np.ndarray, b: np.ndarray, x: np.ndarray, rtol: float, maxiter: int = 2000) -> np.ndarray:
+    """Jacobi-preconditioned conjugate gradients (Saad, Alg. 9.1) from x until
+    ||b - A x|| <= rtol ||b||. The dot products are ufunc reductions, not BLAS calls (those wake
+    OpenBLAS's spinning threads, which the column threads then wait on; see editing/engine.py)."""
+    x = np.array(x, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    tol2 = rtol * rtol * float(np.einsum("i,i->", b, b))
+    r = b - A @ x
+    z = r / d
+    p = z.copy()
+    rz = float(np.einsum("i,i->", r, z))
+    for _ in range(maxiter):
+        if float(np.einsum("i,i->", r, r)) <= tol2:
+            return x
+        q = A @ p
+        alpha = rz / float(np.einsum("i,i->", p, q))
+        x += alpha * p
+        r -= alpha * q
+        np.divide(r, d, out=z)
+        rz, rz_old = float(np.einsum("i,i->", r, z)), rz
+        p *= rz / rz_old
+        p += z
+    raise SolverError(f"conjugate gradients did not converge in {maxiter} iterations; use solver='direct'")
+
+
 class _CG:
-    """Jacobi-preconditioned CG on a well-conditioned SPD matrix (no factorisation)."""
+    """Jacobi-preconditioned CG on a well-conditioned SPD matrix (no factorisation). The
+    columns are independent solves, run side by side on the thread pool (the sparse products,
+    which take nearly all the time, release the GIL); each column's result is the same as alone."""
 
     backend = "cg"
 
     def __init__(self, A: sp.csr_matrix, key: str):
         t = time.perf_counter()
         self.A, self.key = A, key
-        d = A.diagonal()
-        self.M = spla.LinearOperator(A.shape, matvec=lambda x: x / d, dtype=np.float64)
+        self.d = A.diagonal()
         self.factor_seconds = time.perf_counter() - t
 
     def solve(self, B: np.ndarray, *, key: str, x0: np.ndarray, rtol: float = 1e-10) -> np.ndarray:
         if key != self.key:
             raise StaleFactorizationError("the cached CG system belongs to a different mesh or weights")
         X = np.empty_like(B)
-        for c in range(B.shape[1]):
-            X[:, c], info = spla.cg(self.A, B[:, c], x0=x0[:, c], rtol=rtol, atol=0.0, maxiter=2000, M=self.M)
-            if info != 0:
-                raise SolverError(f"conjugate gradients did not converge ({info}); use solver='direct'")
+
+        def column(c: slice) -> None:
+            X[:, c.start] = _pcg(self.A, self.d, B[:, c.start], x0[:, c.start], rtol)
+
+        for _ in map_blocks(column, blocks(B.shape[1], 1)):
+            pass
         return X
 
 

@@ -385,3 +385,39 @@ def test_first_guesses_from_the_steps_before_save_iterations_and_change_nothing(
     g = first_guess(Xs[-1], [Xs[-2], Xs[-3]])
     assert np.linalg.norm(g - nxt) < 0.3 * np.linalg.norm(Xs[-1] - nxt)
     assert first_guess(Xs[-1], [Xs[-2]]) is None
+
+
+def test_cg_columns_on_threads_solve_as_alone(monkeypatch):
+    """The CG solver runs its columns side by side on the thread pool, and the probes' solve
+    beside the positions': each column is the same as solved alone on one thread, to the last
+    bit, and meets its tolerance; the whole Auto smoothing gives the same shape either way."""
+    import scipy.sparse as sp
+
+    import core.parallel as par
+    import core.smoothing.cross_validation as cv
+    import core.smoothing.ridge_constrained as rc
+    from core.mesh.laplacian import uniform_laplacian
+    from samples.metrics import noisy
+
+    V, F = shapes.rounded_box(6000)
+    Vn, _ = noisy(V, F, 0.3)
+    m = prepare_mesh(Vn, F)
+    A = (uniform_laplacian(len(Vn), m.E).T @ uniform_laplacian(len(Vn), m.E) + sp.identity(len(Vn))).tocsr()
+    B = np.random.default_rng(1).normal(size=(len(Vn), 4))
+    cg = rc._CG(A, "k")
+    X = cg.solve(B, key="k", x0=np.zeros_like(B), rtol=1e-9)
+    for c in range(4):
+        alone = rc._pcg(A, A.diagonal(), B[:, c], np.zeros(len(Vn)), 1e-9)
+        assert np.array_equal(X[:, c], alone)
+        assert np.linalg.norm(B[:, c] - A @ X[:, c]) <= 1e-9 * np.linalg.norm(B[:, c])
+    with pytest.raises(rc.SolverError, match="did not converge"):
+        rc._pcg(A, A.diagonal(), B[:, 0], np.zeros(len(Vn)), 1e-12, maxiter=3)
+
+    kw = dict(idx=np.zeros((0, 2), np.int64), w=np.zeros((0, 2)), method="auto", cache=FactorCache())
+    threaded = smooth_keeping_lines(Vn, F, **kw)
+    for mod in (par, cv):
+        monkeypatch.setattr(mod, "THREADS", 1)
+    monkeypatch.setattr(rc, "map_blocks", lambda fn, sl: par.map_blocks(fn, sl, threads=1))
+    single = smooth_keeping_lines(Vn, F, **{**kw, "cache": FactorCache()})
+    assert threaded.method == single.method == "laplacian" and threaded.iterations == single.iterations > 3
+    assert np.array_equal(threaded.X, single.X)
