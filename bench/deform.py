@@ -13,7 +13,10 @@ and the same handle (the left ear, moved by (0, 0, 0.3) x scale):
   preview on; first update (factorises) and the median per-update time afterwards, through the
   live-preview handler (read curves -> solve -> write shape key), Laplacian (cotangent) and ARAP;
   "floor": one bare back-substitution (3 right-hand sides) of the Laplacian update's own cached
-  factor, timed right after each update (median), and the update's ratio to it.
+  factor, timed right after each update (median), and the update's ratio to it. Headless
+  Blender solves every edit in full (fold-overs counted); "drag" is the Laplacian update as the
+  UI's timer runs it while a curve is dragged (the same solve, fold-overs counted when the drag
+  stops), with its own interleaved floor.
 * ARAP per iteration at ~50k vertices (core, after factorisation, warm), with the backend named,
   against the floor of a Laplacian update of the same mesh and constraints and against ARAP's own
   back-substitution (both with 3 right-hand sides, interleaved with the iterations).
@@ -148,8 +151,22 @@ def feature_object_on(ob, anchors, handle, E):
     return fo, slice(len(anchors), len(vs))
 
 
-def time_crestline(ob, anchors, handle, E, d, repeats, method):
+def time_crestline(ob, anchors, handle, E, d, repeats, method, drag=False):
+    """(first update, median update, median floor) in seconds. ``drag``: each edit is solved as
+    the UI's timer solves it while a curve is dragged (``live.flush(preview=True)``: the Laplacian
+    solve is the same, its fold-overs are counted once the drag stops); headless Blender has no
+    timers, so the timer's call is made at once in the handler's place."""
     live = import_module(ADDON + ".operators.live")
+    if drag:
+        saved = live._interactive, live._schedule
+        live._interactive, live._schedule = (lambda: True), (lambda: live.flush(preview=True))
+        p0 = live.LIVE_STATS["previews"]
+        try:
+            out = time_crestline(ob, anchors, handle, E, d, repeats, method)
+        finally:
+            live._interactive, live._schedule = saved
+        assert live.LIVE_STATS["previews"] - p0 == repeats + 1, live.LIVE_STATS
+        return out
     cache = import_module(ADDON + ".core.linalg.cache").DEFAULT_CACHE
     cache.clear()
     fo, sl = feature_object_on(ob, anchors, handle, E)
@@ -180,6 +197,14 @@ def time_crestline(ob, anchors, handle, E, d, repeats, method):
     assert live.LIVE_STATS["updates"] - n0 == repeats + 1, live.LIVE_STATS
     assert cache.misses == 1, "only the first update may factorise"
     return ts[0], float(np.median(ts[1:])), float(np.median(floor[1:]))
+
+
+def reset(ob):
+    """Remove the feature object and the shape keys the last timing left on ``ob``."""
+    for fo in [o for o in bpy.data.objects if o.parent == ob and o.type == "CURVES"]:
+        bpy.data.objects.remove(fo)
+    if ob.data.shape_keys:
+        ob.shape_key_clear()
 
 
 def _bare_solve(solver, repeats: int = 7) -> float:
@@ -230,7 +255,8 @@ def main() -> int:
     print(f"deform  bpy {bpy.app.version_string}  numpy {np.__version__}  backends {available_backends()}"
           "  (median ms; one process)")
     print(f"{'case':<14}{'nV':>8}  {'LD bind':>9} {'LD eval':>9} {'LD ok':>6}  "
-          f"{'lap 1st':>9} {'lap upd':>9} {'floor':>7} {'upd/fl':>6} {'arap 1st':>9} {'arap upd':>9}  {'eval/upd':>8}")
+          f"{'lap 1st':>9} {'lap upd':>9} {'floor':>7} {'upd/fl':>6} {'drag':>6} {'drag/fl':>7} "
+          f"{'arap 1st':>9} {'arap upd':>9}  {'eval/upd':>8}")
     for level in map(int, a.levels.split(",")):
         for scale in map(float, a.scales.split(",")):
             bpy.ops.wm.read_homefile(use_empty=True)
@@ -240,13 +266,13 @@ def main() -> int:
             bind, ev, ok, _ = time_modifier(ob, anchors, handle, d, a.repeats)
             ob2 = suzanne(level, scale, "Crestline")
             lap1, lapu, lapf = time_crestline(ob2, anchors, handle, E, d, a.repeats, "laplacian_cotan")
-            bpy.data.objects.remove(bpy.data.objects["Crestline Features"])
-            if ob2.data.shape_keys:
-                ob2.shape_key_clear()
+            reset(ob2)
+            _, dragu, dragf = time_crestline(ob2, anchors, handle, E, d, a.repeats, "laplacian_cotan", drag=True)
+            reset(ob2)
             ar1, aru, _ = time_crestline(ob2, anchors, handle, E, d, a.repeats, "arap")
             print(f"L{level} x{scale:g}{'':<8}{len(ob.data.vertices):>8}  {bind * 1e3:>9.0f} {ev * 1e3:>9.1f} "
                   f"{'yes' if ok else 'NO':>6}  {lap1 * 1e3:>9.0f} {lapu * 1e3:>9.1f} {lapf * 1e3:>7.1f} "
-                  f"{lapu / lapf:>6.2f} {ar1 * 1e3:>9.0f} "
+                  f"{lapu / lapf:>6.2f} {dragu * 1e3:>6.1f} {dragu / dragf:>7.2f} {ar1 * 1e3:>9.0f} "
                   f"{aru * 1e3:>9.1f}  {ev / lapu:>8.1f}")
     n, fac, per, be, floor, own = arap_per_iteration()
     print(f"ARAP per iteration at {n} vertices (core, {be}, warm): factorise {fac * 1e3:.0f} ms, "
