@@ -95,14 +95,15 @@ def _pcg(A: sp.csr_matrix, d: np.ndarray, b: np.ndarray, x: np.ndarray, rtol: fl
     r = b - A @ x
     z = r / d
     p = z.copy()
+    tmp = np.empty_like(p)
     rz = float(np.einsum("i,i->", r, z))
     for _ in range(maxiter):
         if float(np.einsum("i,i->", r, r)) <= tol2:
             return x
         q = A @ p
         alpha = rz / float(np.einsum("i,i->", p, q))
-        x += alpha * p
-        r -= alpha * q
+        x += np.multiply(p, alpha, out=tmp)
+        r -= np.multiply(q, alpha, out=tmp)
         np.divide(r, d, out=z)
         rz, rz_old = float(np.einsum("i,i->", r, z)), rz
         p *= rz / rz_old
