@@ -19,8 +19,9 @@ through a cluster of junctions) joins the longest line of its kind ending where 
 (:func:`_absorb_short`), so lines meet at their corners or keep apart.
 
 Isolated short chains (both ends free, no junction on them, shorter than ``min_length`` h) are
-noise and dropped;
-smooth extremality lines are cut back to ``clearance`` h from every crease
+noise and dropped. An end still within 1 h of other lines' ends runs on to the vertex most of
+them end at, along one or two mesh edges (:func:`_snap_ends`): the lines meet at that corner.
+Smooth extremality lines are cut back to ``clearance`` h from every crease
 (:func:`clear_of_creases`), so no wobbling copy runs beside an exact crease.
 """
 
@@ -301,6 +302,85 @@ def _absorb_short(chains, kinds: list[bool], V: np.ndarray, short: float, near: 
             return [ch for c, ch in enumerate(chains) if alive[c]]
 
 
+def _edge_graph(mesh: TriMesh) -> sp.csr_matrix:
+    """(n, n) CSR adjacency of the mesh's vertices along its edges."""
+    E, n = mesh.E, mesh.n_vertices
+    ij = (np.r_[E[:, 0], E[:, 1]], np.r_[E[:, 1], E[:, 0]])
+    return sp.coo_matrix((np.ones(2 * len(E)), ij), shape=(n, n)).tocsr()
+
+
+def _short_path(G: sp.csr_matrix, V: np.ndarray, a: int, b: int, limit: float, via: np.ndarray
+                ) -> list[int] | None:
+    """The vertices after a of the mesh edge (a, b), or else of the shortest path of two edges
+    from a to b through a vertex allowed by ``via`` (n,) bool, when at most ``limit`` long;
+    None otherwise."""
+    na = G.indices[G.indptr[a]:G.indptr[a + 1]]
+    if (na == b).any():
+        return [b] if np.linalg.norm(V[a] - V[b]) <= limit else None
+    mid = np.intersect1d(na, G.indices[G.indptr[b]:G.indptr[b + 1]], assume_unique=True)
+    mid = mid[via[mid]]
+    if not len(mid):
+        return None
+    length = np.linalg.norm(V[mid] - V[a], axis=1) + np.linalg.norm(V[mid] - V[b], axis=1)
+    k = int(np.argmin(length))
+    return [int(mid[k]), b] if length[k] <= limit else None
+
+
+def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float):
+    """The chains with the ends that break the network rule (a line shorter than ``short`` ending
+    within ``near`` of another line's end but not at it) joined: the ends closer than ``near``
+    to each other (at least one of them a short line's) form a corner, whose vertex is the one
+    most of them end at (then: the end of the longest line), and every other end there runs on
+    to it along one or two edges of ``mesh`` (through a crease vertex, ``via`` (n,) bool), as lines
+    meet at the corner of a CAD part: the join is no crease of the line's own, so it may be
+    flat or of the other kind. Ends that no such path reaches stay where they are, and so does
+    the second end of a line whose first end ran on to the same corner (it would close on
+    itself), or a path back along the line itself."""
+    V = mesh.V
+    ends = [(c, x) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
+    if len(ends) < 2:
+        return chains
+    vid = np.array([chains[c][0][x] for c, x in ends])
+    owner = np.array([c for c, _ in ends])
+    length = np.array([_open_length(V, v) for v, _, _ in chains])
+    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
+    pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
+    pairs = pairs[(length[owner[pairs]] < short).any(axis=1)]
+    if not len(pairs):
+        return chains
+    G = _edge_graph(mesh)
+    links = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(ends), len(ends)))
+    # ends at one vertex belong to one corner
+    order = np.argsort(vid, kind="stable")
+    same = np.flatnonzero(vid[order][1:] == vid[order][:-1])
+    links = links + sp.coo_matrix((np.ones(len(same)), (order[same], order[same + 1])), shape=links.shape)
+    _, corner = csgraph.connected_components(links, directed=False)
+    chains = list(chains)
+    snapped: dict[int, int] = {}  # chain -> the corner vertex one of its ends ran on to
+    for k in np.unique(corner[np.unique(pairs)]):  # a few per part
+        members = np.flatnonzero(corner == k)
+        verts, counts = np.unique(vid[members], return_counts=True)
+        best = {v: (cnt, max(length[owner[members[vid[members] == v]]])) for v, cnt in zip(verts, counts, strict=True)}
+        target = int(max(best, key=best.get))
+        at_corner = {owner[i] for i in members if vid[i] == target}
+        nearest: dict[int, int] = {}  # chain -> its end in this corner nearest the corner's vertex
+        for i in members:
+            c = int(owner[i])
+            if c in at_corner or snapped.get(c) == target:  # joined here already: its other end stays
+                continue
+            d = np.linalg.norm(V[vid[i]] - V[target])
+            if c not in nearest or d < np.linalg.norm(V[vid[nearest[c]]] - V[target]):
+                nearest[c] = i
+        for c, i in nearest.items():
+            v, rows, closed = chains[c]
+            path = _short_path(G, V, int(vid[i]), target, 1.5 * near, via)
+            if path is None or np.isin(path, v).any():  # none, or back along the line itself
+                continue
+            chains[c] = (np.r_[v, path] if ends[i][1] == -1 else np.r_[path[::-1], v], rows, closed)
+            snapped[c] = target
+    return chains
+
+
 def _end_direction(V: np.ndarray, verts: np.ndarray, reach: float) -> np.ndarray:
     """Unit direction from the chain's first vertex to its vertex ``reach`` along it (or its
     last): the course of the line there, not the zig-zag of its first edge."""
@@ -403,14 +483,19 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     chains = _through_junctions(chains, np.array([convex[ids[r[0]]] for _, r, _ in chains]), deg, V, 2.0 * h, 3.0 * h)
     chains = _without_detours(chains, V, 3.0 * h)
     chains = _absorb_short(chains, [bool(convex[ids[r[0]]]) for _, r, _ in chains], V, 3.0 * h, h)
+    kept = []
+    for verts, rows, closed in chains:
+        # isolated: two free ends and no junction on the way (a short piece absorbed at a junction stays)
+        free_ends = (not closed) and deg[verts[0]] == 1 and deg[verts[-1]] == 1 and bool((deg[verts] < 3).all())
+        if not (free_ends and _open_length(V, verts) < min_length * h):
+            kept.append((verts, rows, closed))
+    via = np.zeros(n, bool)
+    via[mesh.E[crease]] = True
+    chains = _snap_ends(kept, mesh, via, 3.0 * h, h)
     lines = []
     for verts, rows, closed in chains:  # one record per chain
         seg = np.linalg.norm(np.diff(V[verts], axis=0), axis=1)
         length = float(seg.sum() + (np.linalg.norm(V[verts[-1]] - V[verts[0]]) if closed else 0.0))
-        # isolated: two free ends and no junction on the way (a short piece absorbed at a junction stays)
-        free_ends = (not closed) and deg[verts[0]] == 1 and deg[verts[-1]] == 1 and bool((deg[verts] < 3).all())
-        if free_ends and length < min_length * h:
-            continue
         on[verts] = True
         # point i at vertex verts[i], bound to the chain edge (verts[i], verts[i + 1]) (the last: to
         # the edge before it), stored as (a < b) with t = 0 at a and 1 at b
