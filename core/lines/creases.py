@@ -465,8 +465,9 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     ``strength`` is sum(theta_e |e|) / h (theta in radians: the crease's integrated turning,
     comparable to a smooth line's integral of |k|); ``sharpness`` the mean dihedral angle in
     degrees. ``gap``: the longest gap (h) bridged in a broken crease (:func:`bridge_gaps`; 0:
-    none). Lines run on through junctions where only short branches leave, and detours one or
-    two edges long beside a line are left out. Returns (lines, (n,) bool crease vertices, (k,)
+    none, and no ends joined at corners either, :func:`_snap_ends`). Lines run on through
+    junctions where only short branches leave, and detours one or two edges long beside a line
+    are left out. Returns (lines, (n,) bool crease vertices, (k,)
     bool crease edges of ``mesh.E``, bridges included, (k,) bool the bridges' edges)."""
     n = mesh.n_vertices
     strong, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
@@ -489,9 +490,11 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
         free_ends = (not closed) and deg[verts[0]] == 1 and deg[verts[-1]] == 1 and bool((deg[verts] < 3).all())
         if not (free_ends and _open_length(V, verts) < min_length * h):
             kept.append((verts, rows, closed))
-    via = np.zeros(n, bool)
-    via[mesh.E[crease]] = True
-    chains = _snap_ends(kept, mesh, via, 3.0 * h, h)
+    chains = kept
+    if gap > 0:  # the network's repairs go together: no bridges (a noisy copy's creases), no joins
+        via = np.zeros(n, bool)
+        via[mesh.E[crease]] = True
+        chains = _snap_ends(kept, mesh, via, 3.0 * h, h)
     lines = []
     for verts, rows, closed in chains:  # one record per chain
         seg = np.linalg.norm(np.diff(V[verts], axis=0), axis=1)

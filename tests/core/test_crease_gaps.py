@@ -93,7 +93,9 @@ def test_the_rocker_arms_broken_rims_are_bridged(shared_meshes):
     sharp = dih > 40.0
     assert on[sharp].mean() >= 0.75, on[sharp].mean()
     unbridged = crease_lines(m, angle=angle, dihedral=(dih, convex), gap=0.0)[0]
-    assert covered(unbridged, [])[sharp].mean() < 0.6  # the pieces on their own (0.47 measured)
+    unjoined = []
+    assert covered(unbridged, unjoined)[sharp].mean() < 0.6  # the pieces on their own (0.47 measured)
+    assert unjoined == []  # no bridging, no joins (the noisy copy's creases: repairs would join its noise)
     assert crease_edges(m, angle, None, (dih, convex))[0].sum() < on.sum()
     # the network rule: one- and two-edge pieces in clusters of junctions are absorbed into the
     # line they branch from, and ends near another line's end run on to it (88 short lines
