@@ -92,6 +92,8 @@ def _pcg(A: sp.csr_matrix, d: np.ndarray, b: np.ndarray, x: np.ndarray, rtol: fl
     x = np.array(x, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
     tol2 = rtol * rtol * float(np.einsum("i,i->", b, b))
+    if tol2 == 0.0:  # b = 0: A is SPD, so x = 0 (as scipy's cg answers)
+        return np.zeros_like(b)
     r = b - A @ x
     z = r / d
     p = z.copy()

@@ -410,6 +410,7 @@ def test_cg_columns_on_threads_solve_as_alone(monkeypatch):
         alone = rc._pcg(A, A.diagonal(), B[:, c], np.zeros(len(Vn)), 1e-9)
         assert np.array_equal(X[:, c], alone)
         assert np.linalg.norm(B[:, c] - A @ X[:, c]) <= 1e-9 * np.linalg.norm(B[:, c])
+    assert not rc._pcg(A, A.diagonal(), np.zeros(len(Vn)), B[:, 0], 1e-9).any()  # b = 0: x = 0 at once
     with pytest.raises(rc.SolverError, match="did not converge"):
         rc._pcg(A, A.diagonal(), B[:, 0], np.zeros(len(Vn)), 1e-12, maxiter=3)
 
