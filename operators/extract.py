@@ -117,6 +117,8 @@ def _crease_note(res) -> str:
         nc = sum(ln.crease for ln in res.lines)
         bridged = st.get("crease_bridged_edges", 0)
         gaps = f"; their gaps bridged over {bridged} less sharp edges" if bridged else ""
+        joined = st.get("crease_joined_ends", 0)
+        gaps += f"; {joined} line ends joined to a corner" if joined else ""
         return (f"{nc} of them exact creases (edges over {st['crease_angle']:.0f} deg{gaps})" if nc
                 else f"no sharp creases (no edge over {st['crease_angle']:.0f} deg)") + copy
     if "typical_dihedral_deg" in st:

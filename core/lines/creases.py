@@ -327,8 +327,9 @@ def _short_path(G: sp.csr_matrix, V: np.ndarray, a: int, b: int, limit: float, v
 
 
 def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float):
-    """The chains with the ends that break the network rule (a line shorter than ``short`` ending
-    within ``near`` of another line's end but not at it) joined: the ends closer than ``near``
+    """(chains, how many ends were joined): the chains with the ends that break the network rule
+    (a line shorter than ``short`` ending within ``near`` of another line's end but not at it)
+    joined: the ends closer than ``near``
     to each other (at least one of them a short line's) form a corner, whose vertex is the one
     most of them end at (then: the end of the longest line), and every other end there runs on
     to it along one or two edges of ``mesh`` (through a crease vertex, ``via`` (n,) bool), as lines
@@ -339,7 +340,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     V = mesh.V
     ends = [(c, x) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
     if len(ends) < 2:
-        return chains
+        return chains, 0
     vid = np.array([chains[c][0][x] for c, x in ends])
     owner = np.array([c for c, _ in ends])
     length = np.array([_open_length(V, v) for v, _, _ in chains])
@@ -347,7 +348,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
     pairs = pairs[(length[owner[pairs]] < short).any(axis=1)]
     if not len(pairs):
-        return chains
+        return chains, 0
     G = _edge_graph(mesh)
     links = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(ends), len(ends)))
     # ends at one vertex belong to one corner
@@ -357,6 +358,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     _, corner = csgraph.connected_components(links, directed=False)
     chains = list(chains)
     snapped: dict[int, int] = {}  # chain -> the corner vertex one of its ends ran on to
+    joined = 0
     for k in np.unique(corner[np.unique(pairs)]):  # a few per part
         members = np.flatnonzero(corner == k)
         verts, counts = np.unique(vid[members], return_counts=True)
@@ -378,7 +380,8 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
                 continue
             chains[c] = (np.r_[v, path] if ends[i][1] == -1 else np.r_[path[::-1], v], rows, closed)
             snapped[c] = target
-    return chains
+            joined += 1
+    return chains, joined
 
 
 def _end_direction(V: np.ndarray, verts: np.ndarray, reach: float) -> np.ndarray:
@@ -467,8 +470,8 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     degrees. ``gap``: the longest gap (h) bridged in a broken crease (:func:`bridge_gaps`; 0:
     none, and no ends joined at corners either, :func:`_snap_ends`). Lines run on through
     junctions where only short branches leave, and detours one or two edges long beside a line
-    are left out. Returns (lines, (n,) bool crease vertices, (k,)
-    bool crease edges of ``mesh.E``, bridges included, (k,) bool the bridges' edges)."""
+    are left out. Returns (lines, (n,) bool crease vertices, (k,) bool crease edges of
+    ``mesh.E``, bridges included, (k,) bool the bridges' edges, the number of ends joined)."""
     n = mesh.n_vertices
     strong, dih, convex = crease_edges(mesh, angle, sharp, dihedral)
     crease = bridge_gaps(mesh, strong, dih, convex, angle, gap=gap) if gap > 0 else strong
@@ -477,7 +480,7 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
     ids = np.flatnonzero(crease)
     on = np.zeros(n, bool)
     if not len(ids):
-        return [], on, crease, bridged
+        return [], on, crease, bridged, 0
     E = mesh.E[ids]
     chains, deg = _chains(E, convex[ids], n)
     V, h = mesh.V, mesh.h
@@ -490,11 +493,11 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
         free_ends = (not closed) and deg[verts[0]] == 1 and deg[verts[-1]] == 1 and bool((deg[verts] < 3).all())
         if not (free_ends and _open_length(V, verts) < min_length * h):
             kept.append((verts, rows, closed))
-    chains = kept
+    chains, joined = kept, 0
     if gap > 0:  # the network's repairs go together: no bridges (a noisy copy's creases), no joins
         via = np.zeros(n, bool)
         via[mesh.E[crease]] = True
-        chains = _snap_ends(kept, mesh, via, 3.0 * h, h)
+        chains, joined = _snap_ends(kept, mesh, via, 3.0 * h, h)
     lines = []
     for verts, rows, closed in chains:  # one record per chain
         seg = np.linalg.norm(np.diff(V[verts], axis=0), axis=1)
@@ -510,7 +513,7 @@ def crease_lines(mesh: TriMesh, *, angle: float = CREASE_ANGLE, sharp: np.ndarra
         lines.append(FeatureLine(kind="ridge" if convex[ids[rows[0]]] else "valley", points=V[verts].copy(),
                                  edges=pe, t=t, closed=bool(closed), strength=float(np.sum(theta * elen) / h),
                                  sharpness=float(np.degrees(theta).mean()), length=length, crease=True))
-    return lines, on, crease, bridged
+    return lines, on, crease, bridged, joined
 
 
 def clear_of_creases(lines, V: np.ndarray, crease_vertices: np.ndarray, h: float, clearance: float,

@@ -345,9 +345,10 @@ def extract_feature_lines(
         settings.update(creases=angle is not None, crease_angle=angle, typical_dihedral_deg=noise)
     walls, clines, on = None, [], None
     if settings["creases"]:
-        clines, on, crease, bridged = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
-                                                   min_length=min_length, dihedral=dihedral, gap=crease_gap)
+        clines, on, crease, bridged, joined = crease_lines(mesh, angle=settings["crease_angle"], sharp=sharp_edges,
+                                                           min_length=min_length, dihedral=dihedral, gap=crease_gap)
         settings["crease_bridged_edges"] = int(np.count_nonzero(bridged))
+        settings["crease_joined_ends"] = joined
         walls = np.zeros(mesh.n_vertices, bool)
         walls[mesh.E[crease].ravel()] = True
     t1c = time.perf_counter()

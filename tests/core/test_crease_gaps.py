@@ -90,6 +90,7 @@ def test_the_rocker_arms_broken_rims_are_bridged(shared_meshes):
     joins = []
     on = covered([ln for ln in res.lines if ln.crease], joins)
     assert 10 <= len(joins) <= 40, len(joins)  # ends joined to a corner through a flat or other-kind edge
+    assert len(joins) / 2 <= res.settings["crease_joined_ends"] <= 40  # reported (one or two edges each)
     sharp = dih > 40.0
     assert on[sharp].mean() >= 0.75, on[sharp].mean()
     unbridged = crease_lines(m, angle=angle, dihedral=(dih, convex), gap=0.0)[0]
@@ -155,26 +156,28 @@ def test_a_short_line_ending_beside_a_corner_runs_on_to_it():
     C = (np.array([5, 2]), np.array([4]), False)
     S = (np.array([3, 4]), np.array([3]), False)
     via = np.ones(len(V), bool)
-    out = _snap_ends([A, C, S], mesh, via, 3.0, 1.0)
+    out, joined = _snap_ends([A, C, S], mesh, via, 3.0, 1.0)
+    assert joined == 1
     assert [list(v) for v, _, _ in out] == [[0, 1, 2], [5, 2], [2, 3, 4]]
     assert list(out[2][1]) == [3]  # the join is no crease edge of S's own
     # too far: S's end 1.5 h from the corner
     far = V.copy()
     far[3:5] += [1.0, 0, 0]
-    got = _snap_ends([A, C, S], SimpleNamespace(E=E, n_vertices=len(V), V=far), via, 3.0, 1.0)
+    got, joined = _snap_ends([A, C, S], SimpleNamespace(E=E, n_vertices=len(V), V=far), via, 3.0, 1.0)
+    assert joined == 0
     assert list(got[2][0]) == [3, 4]
     # a piece ending 0.47 h from the corner with no edge to it, but two through vertex 6
     S2 = (np.array([8, 3]), np.array([8]), False)
     V2 = V.copy()
     V2[3] = [0.47, 0.0, 0.0]
     mesh2 = SimpleNamespace(E=np.delete(E, 2, axis=0), n_vertices=len(V), V=V2)  # no edge (2, 3)
-    got = _snap_ends([A, C, S2], mesh2, via, 3.0, 1.0)
+    got = _snap_ends([A, C, S2], mesh2, via, 3.0, 1.0)[0]
     assert list(got[2][0]) == [8, 3, 6, 2]  # through vertex 6, on a crease
     no_via = via.copy()
     no_via[6] = False
-    assert list(_snap_ends([A, C, S2], mesh2, no_via, 3.0, 1.0)[2][0]) == [8, 3]  # 6 on no crease: stays
+    assert list(_snap_ends([A, C, S2], mesh2, no_via, 3.0, 1.0)[0][2][0]) == [8, 3]  # 6 on no crease: stays
     # a one-edge piece with both ends by the corner joins with the nearer end only
     T = (np.array([3, 6]), np.array([6]), False)
-    got = _snap_ends([A, C, T], mesh, via, 3.0, 1.0)
+    got = _snap_ends([A, C, T], mesh, via, 3.0, 1.0)[0]
     assert list(got[2][0]) in ([3, 6, 2], [2, 3, 6])
     assert len(set(got[2][0])) == len(got[2][0])
