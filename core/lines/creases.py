@@ -302,18 +302,11 @@ def _absorb_short(chains, kinds: list[bool], V: np.ndarray, short: float, near: 
             return [ch for c, ch in enumerate(chains) if alive[c]]
 
 
-def _edge_graph(mesh: TriMesh) -> sp.csr_matrix:
-    """(n, n) CSR adjacency of the mesh's vertices along its edges."""
-    E, n = mesh.E, mesh.n_vertices
-    ij = (np.r_[E[:, 0], E[:, 1]], np.r_[E[:, 1], E[:, 0]])
-    return sp.coo_matrix((np.ones(2 * len(E)), ij), shape=(n, n)).tocsr()
-
-
 def _short_path(G: sp.csr_matrix, V: np.ndarray, a: int, b: int, limit: float, via: np.ndarray
                 ) -> list[int] | None:
-    """The vertices after a of the mesh edge (a, b), or else of the shortest path of two edges
-    from a to b through a vertex allowed by ``via`` (n,) bool, when at most ``limit`` long;
-    None otherwise."""
+    """On the vertex adjacency G (``TriMesh.adjacency``): the vertices after a of the mesh edge
+    (a, b), or else of the shortest path of two edges from a to b through a vertex allowed by
+    ``via`` (n,) bool, when at most ``limit`` long; None otherwise."""
     na = G.indices[G.indptr[a]:G.indptr[a + 1]]
     if (na == b).any():
         return [b] if np.linalg.norm(V[a] - V[b]) <= limit else None
@@ -349,7 +342,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     pairs = pairs[(length[owner[pairs]] < short).any(axis=1)]
     if not len(pairs):
         return chains, 0
-    G = _edge_graph(mesh)
+    G = mesh.adjacency()
     links = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(ends), len(ends)))
     # ends at one vertex belong to one corner
     order = np.argsort(vid, kind="stable")

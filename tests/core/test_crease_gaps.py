@@ -148,10 +148,15 @@ def test_a_short_line_ending_beside_a_corner_runs_on_to_it():
     from, stays as it is, and no line doubles back along itself."""
     from types import SimpleNamespace
 
+    from core.mesh import TriMesh
+
+    def graph(E, V):  # the two things _snap_ends asks of a mesh
+        return SimpleNamespace(V=V, adjacency=lambda: TriMesh.adjacency(SimpleNamespace(E=E, n_vertices=len(V))))
+
     V = np.array([[-2.0, 0, 0], [-1, 0, 0], [0, 0, 0], [0.5, 0, 0], [2.0, 0, 0], [0, -2, 0], [0.25, 0.4, 0],
                   [3.0, 0.0, 0], [0.5, 2.0, 0]])
     E = np.array([[0, 1], [1, 2], [2, 3], [3, 4], [2, 5], [2, 6], [6, 3], [4, 7], [3, 8]])
-    mesh = SimpleNamespace(E=E, n_vertices=len(V), V=V)
+    mesh = graph(E, V)
     A = (np.array([0, 1, 2]), np.array([0, 1]), False)
     C = (np.array([5, 2]), np.array([4]), False)
     S = (np.array([3, 4]), np.array([3]), False)
@@ -163,14 +168,14 @@ def test_a_short_line_ending_beside_a_corner_runs_on_to_it():
     # too far: S's end 1.5 h from the corner
     far = V.copy()
     far[3:5] += [1.0, 0, 0]
-    got, joined = _snap_ends([A, C, S], SimpleNamespace(E=E, n_vertices=len(V), V=far), via, 3.0, 1.0)
+    got, joined = _snap_ends([A, C, S], graph(E, far), via, 3.0, 1.0)
     assert joined == 0
     assert list(got[2][0]) == [3, 4]
     # a piece ending 0.47 h from the corner with no edge to it, but two through vertex 6
     S2 = (np.array([8, 3]), np.array([8]), False)
     V2 = V.copy()
     V2[3] = [0.47, 0.0, 0.0]
-    mesh2 = SimpleNamespace(E=np.delete(E, 2, axis=0), n_vertices=len(V), V=V2)  # no edge (2, 3)
+    mesh2 = graph(np.delete(E, 2, axis=0), V2)  # no edge (2, 3)
     got = _snap_ends([A, C, S2], mesh2, via, 3.0, 1.0)[0]
     assert list(got[2][0]) == [8, 3, 6, 2]  # through vertex 6, on a crease
     no_via = via.copy()
