@@ -374,7 +374,26 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
             chains[c] = (np.r_[v, path] if ends[i][1] == -1 else np.r_[path[::-1], v], rows, closed)
             snapped[c] = target
             joined += 1
-    return chains, joined
+    return _without_specks(chains, V, near), joined
+
+
+def _without_specks(chains, V: np.ndarray, near: float):
+    """The chains less the specks: open chains of one edge shorter than ``near`` with an end
+    within ``near`` of another chain's end, not at it, that share no vertex with that chain (left
+    over by the joins: a single sharp edge of a tessellation beside a corner that no crease path
+    reaches)."""
+    ends = [(c, v[x]) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
+    if len(ends) < 2:
+        return chains
+    owner, vid = np.array(ends).T
+    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
+    pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
+    drop = set()
+    for a, b in np.vstack([pairs, pairs[:, ::-1]]):  # a few
+        s, o = chains[owner[a]][0], chains[owner[b]][0]
+        if len(s) == 2 and np.linalg.norm(V[s[1]] - V[s[0]]) < near and not np.isin(s, o).any():
+            drop.add(int(owner[a]))
+    return [ch for c, ch in enumerate(chains) if c not in drop]
 
 
 def _end_direction(V: np.ndarray, verts: np.ndarray, reach: float) -> np.ndarray:

@@ -100,8 +100,12 @@ def test_the_rocker_arms_broken_rims_are_bridged(shared_meshes):
     assert crease_edges(m, angle, None, (dih, convex))[0].sum() < on.sum()
     # the network rule: one- and two-edge pieces in clusters of junctions are absorbed into the
     # line they branch from, and ends near another line's end run on to it (88 short lines
-    # ended within 1 h of another's end; 55 after the absorption, 26 with the joins, measured)
+    # ended within 1 h of another's end; 55 after the absorption, 26 with the joins, 25 without
+    # the one-edge speck no crease path reaches, measured) ...
     assert _short_ends_near_other_ends(res.lines, m.h) <= 30
+    # ... and each of those lines touches the line whose end is near: the pieces of a cluster of
+    # junctions, meeting at a shared vertex (a ridge and a valley one edge each, say)
+    assert _short_ends_near_other_ends(res.lines, m.h, untouched=True) == 0
 
 
 def _vertex_ids(ln):
@@ -109,15 +113,21 @@ def _vertex_ids(ln):
     return np.where(ln.t == 0, ln.edges[:, 0], ln.edges[:, 1])
 
 
-def _short_ends_near_other_ends(lines, h):
-    """How many ends of lines shorter than 3 h lie within 1 h of another line's end, not at it."""
+def _short_ends_near_other_ends(lines, h, untouched=False):
+    """How many ends of lines shorter than 3 h lie within 1 h of another line's end, not at it
+    (``untouched``: of another line that shares no point with it)."""
     ends = [(i, ln.points[j]) for i, ln in enumerate(lines) if not ln.closed for j in (0, -1)]
     owner, P = np.array([i for i, _ in ends]), np.array([p for _, p in ends])
+
+    def touch(a, b):
+        return bool((np.linalg.norm(lines[a].points[:, None] - lines[b].points[None], axis=2) == 0).any())
+
     count = 0
     for i, p in ends:
         if lines[i].length < 3 * h:
             d = np.linalg.norm(P - p, axis=1)
-            count += bool(((d > 0) & (d < h) & (owner != i)).any())
+            near = owner[(d > 0) & (d < h) & (owner != i)]
+            count += bool(len(near)) if not untouched else any(not touch(i, o) for o in near)
     return count
 
 
@@ -181,6 +191,11 @@ def test_a_short_line_ending_beside_a_corner_runs_on_to_it():
     no_via = via.copy()
     no_via[6] = False
     assert list(_snap_ends([A, C, S2], mesh2, no_via, 3.0, 1.0)[0][2][0]) == [8, 3]  # 6 on no crease: stays
+    # ... unless it is a speck: one edge shorter than 1 h that touches neither line
+    V4 = V2.copy()
+    V4[8] = [0.6, 0.6, 0.0]
+    assert [list(v) for v, _, _ in _snap_ends([A, C, S2], graph(np.delete(E, 2, axis=0), V4), no_via, 3.0, 1.0)[0]] \
+        == [[0, 1, 2], [5, 2]]
     # a one-edge piece with both ends by the corner joins with the nearer end only
     T = (np.array([3, 6]), np.array([6]), False)
     got = _snap_ends([A, C, T], mesh, via, 3.0, 1.0)[0]
