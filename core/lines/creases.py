@@ -247,16 +247,22 @@ def _without_detours(chains, V: np.ndarray, short: float):
     return [ch for c, ch in enumerate(chains) if c not in drop]
 
 
+def _end_pairs(chains, V: np.ndarray, near: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(owner, vid, pairs): the chain and the vertex of every open chain's two ends, and the
+    pairs (k, 2) of ends of different chains within ``near`` of each other but not at one vertex."""
+    ends = [(c, v[x]) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
+    if len(ends) < 2:
+        return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
+    owner, vid = np.array(ends).T
+    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
+    return owner, vid, pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
+
+
 def _near_ends(chains, length: np.ndarray, V: np.ndarray, short: float, near: float) -> set[int]:
     """The open chains shorter than ``short`` (``length``: each chain's) with an end within
     ``near`` of another chain's end but not at it (the network rule: lines meet at their corners
     or keep apart)."""
-    ends = [(c, v[x]) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
-    if len(ends) < 2:
-        return set()
-    owner, vid = np.array(ends).T
-    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
-    pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
+    owner, _, pairs = _end_pairs(chains, V, near)
     c = owner[pairs.ravel()]
     return {int(x) for x in c[length[c] < short]}
 
@@ -331,19 +337,13 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     the second end of a line whose first end ran on to the same corner (it would close on
     itself), or a path back along the line itself."""
     V = mesh.V
-    ends = [(c, x) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
-    if len(ends) < 2:
-        return chains, 0
-    vid = np.array([chains[c][0][x] for c, x in ends])
-    owner = np.array([c for c, _ in ends])
+    owner, vid, pairs = _end_pairs(chains, V, near)  # end 2j is a chain's first, 2j + 1 its last
     length = np.array([_open_length(V, v) for v, _, _ in chains])
-    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
-    pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
     pairs = pairs[(length[owner[pairs]] < short).any(axis=1)]
     if not len(pairs):
         return chains, 0
     G = mesh.adjacency()
-    links = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(ends), len(ends)))
+    links = sp.coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(len(vid), len(vid)))
     # ends at one vertex belong to one corner
     order = np.argsort(vid, kind="stable")
     same = np.flatnonzero(vid[order][1:] == vid[order][:-1])
@@ -371,7 +371,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
             path = _short_path(G, V, int(vid[i]), target, 1.5 * near, via)
             if path is None or np.isin(path, v).any():  # none, or back along the line itself
                 continue
-            chains[c] = (np.r_[v, path] if ends[i][1] == -1 else np.r_[path[::-1], v], rows, closed)
+            chains[c] = (np.r_[v, path] if i % 2 else np.r_[path[::-1], v], rows, closed)
             snapped[c] = target
             joined += 1
     return _without_specks(chains, V, near), joined
@@ -382,12 +382,7 @@ def _without_specks(chains, V: np.ndarray, near: float):
     within ``near`` of another chain's end, not at it, that share no vertex with that chain (left
     over by the joins: a single sharp edge of a tessellation beside a corner that no crease path
     reaches)."""
-    ends = [(c, v[x]) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
-    if len(ends) < 2:
-        return chains
-    owner, vid = np.array(ends).T
-    pairs = cKDTree(V[vid]).query_pairs(near, output_type="ndarray")
-    pairs = pairs[(vid[pairs[:, 0]] != vid[pairs[:, 1]]) & (owner[pairs[:, 0]] != owner[pairs[:, 1]])]
+    owner, _, pairs = _end_pairs(chains, V, near)
     drop = set()
     for a, b in np.vstack([pairs, pairs[:, ::-1]]):  # a few
         s, o = chains[owner[a]][0], chains[owner[b]][0]
