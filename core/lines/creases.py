@@ -21,6 +21,8 @@ through a cluster of junctions) joins the longest line of its kind ending where 
 Isolated short chains (both ends free, no junction on them, shorter than ``min_length`` h) are
 noise and dropped. An end still within 1 h of other lines' ends runs on to the vertex most of
 them end at, along one or two mesh edges (:func:`_snap_ends`): the lines meet at that corner.
+A single edge shorter than 1 h that no such path joins, ending within 1 h of a line it does not
+touch, is a speck of the tessellation and is dropped (:func:`_without_specks`).
 Smooth extremality lines are cut back to ``clearance`` h from every crease
 (:func:`clear_of_creases`), so no wobbling copy runs beside an exact crease.
 """
