@@ -250,8 +250,9 @@ def _without_detours(chains, V: np.ndarray, short: float):
 
 
 def _end_pairs(chains, V: np.ndarray, near: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(owner, vid, pairs): the chain and the vertex of every open chain's two ends, and the
-    pairs (k, 2) of ends of different chains within ``near`` of each other but not at one vertex."""
+    """(owner, vid, pairs): the chain and the vertex of every open chain's two ends, in chain
+    order and first end first (end 2j is a chain's first, 2j + 1 its last), and the pairs (k, 2)
+    of ends of different chains within ``near`` of each other but not at one vertex."""
     ends = [(c, v[x]) for c, (v, _, closed) in enumerate(chains) if not closed for x in (0, -1)]
     if len(ends) < 2:
         return np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros((0, 2), np.int64)
@@ -339,7 +340,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
     the second end of a line whose first end ran on to the same corner (it would close on
     itself), or a path back along the line itself."""
     V = mesh.V
-    owner, vid, pairs = _end_pairs(chains, V, near)  # end 2j is a chain's first, 2j + 1 its last
+    owner, vid, pairs = _end_pairs(chains, V, near)
     length = np.array([_open_length(V, v) for v, _, _ in chains])
     pairs = pairs[(length[owner[pairs]] < short).any(axis=1)]
     if not len(pairs):
@@ -373,7 +374,7 @@ def _snap_ends(chains, mesh: TriMesh, via: np.ndarray, short: float, near: float
             path = _short_path(G, V, int(vid[i]), target, 1.5 * near, via)
             if path is None or np.isin(path, v).any():  # none, or back along the line itself
                 continue
-            chains[c] = (np.r_[v, path] if i % 2 else np.r_[path[::-1], v], rows, closed)
+            chains[c] = (np.r_[v, path] if i % 2 else np.r_[path[::-1], v], rows, closed)  # odd: a last end
             snapped[c] = target
             joined += 1
     return _without_specks(chains, V, near), joined

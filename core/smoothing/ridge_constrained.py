@@ -89,11 +89,12 @@ def _pcg(A: sp.csr_matrix, d: np.ndarray, b: np.ndarray, x: np.ndarray, rtol: fl
     """Jacobi-preconditioned conjugate gradients (Saad, Alg. 9.1) from x until
     ||b - A x|| <= rtol ||b||. The dot products are ufunc reductions, not BLAS calls (those wake
     OpenBLAS's spinning threads, which the column threads then wait on; see editing/engine.py)."""
-    x = np.array(x, dtype=np.float64)
     b = np.asarray(b, dtype=np.float64)
-    tol2 = rtol * rtol * float(np.einsum("i,i->", b, b))
-    if tol2 == 0.0:  # b = 0: A is SPD, so x = 0 (as scipy's cg answers)
+    bb = float(np.einsum("i,i->", b, b))
+    if bb == 0.0:  # b = 0: A is SPD, so x = 0 (as scipy's cg answers)
         return np.zeros_like(b)
+    tol2 = rtol * rtol * bb
+    x = np.array(x, dtype=np.float64)
     r = b - A @ x
     z = r / d
     p = z.copy()
