@@ -11,6 +11,15 @@ angle is above ``NOISY_DIHEDRAL`` and one smoothing divides it by at least ``NOI
 Lines are then extracted on the smoothed copy. It has the input's topology, so every point's
 binding (edge a-b, t) holds for the input as it is: the points are placed at
 (1 - t) V[a] + t V[b] of the input positions, on its surface.
+
+The copy keeps some roughness (its typical dihedral angle theta, radians), and a zero crossing
+of the extremality that this roughness makes collects strength (int |k| ds) along its whole
+length. So a traced line of the copy must be stronger than ``min_strength`` by
+``ROUGHNESS_STRENGTH`` theta per h of its length (:func:`above_roughness`). Measured on the six
+shared meshes with sigma = 0.3 h (precision / recall against the clean lines): Max Planck 0.84 /
+0.89 -> 0.88 / 0.88, the others within 0.01 (fewer lines: rocker arm 57 -> 51, bumpy cube 79 ->
+71, Max Planck 68 -> 60); 1.0 theta (filtered after the lines were placed) took the bunny's
+recall to 0.64.
 """
 
 from __future__ import annotations
@@ -23,10 +32,11 @@ from ..mesh import TriMesh
 from .creases import crease_noise
 from .feature_line import polyline_length
 
-__all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "smoothed_if_noisy", "place_on"]
+__all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "ROUGHNESS_STRENGTH", "smoothed_if_noisy", "place_on", "above_roughness"]
 
 NOISY_DIHEDRAL = 20.0  # degrees: below this typical dihedral angle no mesh is taken for noisy
 NOISE_DROP = 3.0  # ...and above it, one smoothing must divide the typical angle by this much
+ROUGHNESS_STRENGTH = 0.25  # a copy's line needs this x theta more strength per h of its length
 
 
 def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
@@ -58,3 +68,11 @@ def place_on(lines, V: np.ndarray) -> None:
     for ln in lines:  # one record per line
         ln.points = (1.0 - ln.t)[:, None] * V[ln.edges[:, 0]] + ln.t[:, None] * V[ln.edges[:, 1]]
         ln.length = polyline_length(ln.points, ln.closed)
+
+
+def above_roughness(lines, h: float, min_strength: float, roughness_deg: float) -> list:
+    """The traced lines (crease lines pass) whose strength exceeds
+    ``min_strength + ROUGHNESS_STRENGTH * theta * length / h``, theta = ``roughness_deg`` in
+    radians: the strength the copy's roughness alone gives a line of that length (module docstring)."""
+    per_h = ROUGHNESS_STRENGTH * np.radians(roughness_deg) / h
+    return [ln for ln in lines if ln.crease or ln.strength >= min_strength + per_h * ln.length]

@@ -41,7 +41,7 @@ from .curvature import (
 )
 from .facets import off_the_facets
 from .feature_line import KINDS, FeatureLine
-from .noisy import place_on, smoothed_if_noisy
+from .noisy import above_roughness, place_on, smoothed_if_noisy
 from .wobble import STRAIGHTEN_PASSES, mean_wobble, smooth_along_edges
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
@@ -315,6 +315,9 @@ def extract_feature_lines(
                                             # the filter's creases: bridging them joins its noise
                                             crease_gap=0.0,
                                             straighten=straighten, keep_field=keep_field)
+            kept = above_roughness(res.lines, res.h, min_strength, noise_info["smoothed_dihedral_deg"])
+            res.n_rejected += len(res.lines) - len(kept)
+            res.lines = kept  # judged on the copy, where they were traced
             place_on(res.lines, mesh.V)
             traced = [ln for ln in res.lines if not ln.crease]
             for ln in traced:  # and straightened on the mesh as it is

@@ -21,7 +21,8 @@ def precision_recall(reference, found, h):
     ("libigl_bunny.off", 0.87),
     ("libigl_fertility.off", 0.84),
     ("c3d_rocker-arm.obj", 0.77),
-])  # the bumpy cube (0.76 / 0.90) and the decimated Max Planck (0.84 / 0.90) fall short of 0.85
+    ("libigl_decimated-max.obj", 0.76),  # 0.84 / 0.89 before the copy's lines had to beat its roughness
+])  # the bumpy cube (0.77 / 0.89: noise lines on its round bumps, as strong as real ones) falls short of 0.85
 def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before):
     V, faces = read_mesh(shared_meshes / name)
     m = prepare_mesh(V, faces)
@@ -67,3 +68,17 @@ def test_denoise_option_is_checked_and_forcing_it_keeps_a_clean_part_close(share
     clean = extract_feature_lines(m.V, m.F)
     assert res.settings["denoised"] and not clean.settings["denoised"]
     assert min(precision_recall(clean, res, m.h)) >= 0.9  # measured 0.98 / 0.95
+
+
+def test_a_line_of_the_smoothed_copy_must_beat_its_roughness():
+    """Strength min_strength + ROUGHNESS_STRENGTH theta length / h is the bar; creases pass."""
+    from core.lines.feature_line import FeatureLine
+    from core.lines.noisy import ROUGHNESS_STRENGTH, above_roughness
+
+    def line(strength, length, crease=False):
+        return FeatureLine(kind="ridge", points=np.zeros((2, 3)), edges=np.zeros((2, 2), np.int64), t=np.zeros(2),
+                           closed=False, strength=strength, sharpness=0.0, length=length, crease=crease)
+    bar = 1.0 + ROUGHNESS_STRENGTH * np.radians(8.0) * 20.0  # a 20 h line, 8 degrees of roughness
+    lines = [line(bar * 1.01, 20.0), line(bar * 0.99, 20.0), line(bar * 0.99, 10.0), line(0.1, 20.0, crease=True)]
+    assert [[x is ln for x in lines].index(True) for ln in above_roughness(lines, 1.0, 1.0, 8.0)] == [0, 2, 3]
+    assert len(above_roughness(lines, 1.0, 1.0, 0.0)) == 4  # no roughness: min_strength alone
