@@ -20,6 +20,16 @@ shared meshes with sigma = 0.3 h (precision / recall against the clean lines): M
 0.89 -> 0.88 / 0.88, the others within 0.01 (fewer lines: rocker arm 57 -> 51, bumpy cube 79 ->
 71, Max Planck 68 -> 60); 1.0 theta (filtered after the lines were placed) took the bunny's
 recall to 0.64.
+
+The copy's creases are approximate too: its noise leaves spurs of one or two edges at the
+corners (a valley edge where three ridges meet) and cuts short pieces between them, and the
+crease network's repairs (bridges, joins) are not run on it, since they would join its noise.
+So open crease lines of the copy shorter than ``SPUR_LENGTH`` h are dropped
+(:func:`without_spurs`): noisy fandisk 59 -> 47 lines (clean: 42), precision and recall unchanged.
+An organic copy (Auto smoothed it with the plain Laplacian because its filtered normals bend
+everywhere) has no creases at all with the default ``creases="auto"``: an edge above the
+threshold there is noise the smoothing left (noisy bunny, whose clean mesh has no crease: 21
+crease lines on the copy; precision 0.86 -> 0.93).
 """
 
 from __future__ import annotations
@@ -32,11 +42,13 @@ from ..mesh import TriMesh
 from .creases import crease_noise
 from .feature_line import polyline_length
 
-__all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "ROUGHNESS_STRENGTH", "smoothed_if_noisy", "place_on", "above_roughness"]
+__all__ = ["NOISY_DIHEDRAL", "NOISE_DROP", "ROUGHNESS_STRENGTH", "smoothed_if_noisy", "place_on", "above_roughness",
+           "SPUR_LENGTH", "without_spurs"]
 
 NOISY_DIHEDRAL = 20.0  # degrees: below this typical dihedral angle no mesh is taken for noisy
 NOISE_DROP = 3.0  # ...and above it, one smoothing must divide the typical angle by this much
 ROUGHNESS_STRENGTH = 0.25  # a copy's line needs this x theta more strength per h of its length
+SPUR_LENGTH = 3.0  # h: the copy's open crease lines shorter than this are its noise
 
 
 def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
@@ -57,7 +69,10 @@ def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
     # precision 0.84 against 0.87 with the 4 solves GCV picks)
     res = smooth_keeping_lines(mesh.V, mesh.F, idx=none, w=np.zeros((0, 2)), cross_validate=False)
     after = crease_noise(dataclasses.replace(mesh, V=res.X))
-    info.update(smoothed_dihedral_deg=after, smoothing_method=res.method)
+    # organic: Auto ran the plain Laplacian because the filtered normals bend everywhere (not
+    # because the filter's vertex update folded thin triangles)
+    info.update(smoothed_dihedral_deg=after, smoothing_method=res.method,
+                organic=res.method == "laplacian" and res.filter_folded == 0)
     if not force and after * NOISE_DROP > before:
         return None, info
     return res.X, info
@@ -76,3 +91,8 @@ def above_roughness(lines, h: float, min_strength: float, roughness_deg: float) 
     radians: the strength the copy's roughness alone gives a line of that length (module docstring)."""
     per_h = ROUGHNESS_STRENGTH * np.radians(roughness_deg) / h
     return [ln for ln in lines if ln.crease or ln.strength >= min_strength + per_h * ln.length]
+
+
+def without_spurs(lines, h: float) -> list:
+    """The lines but the copy's open crease lines shorter than ``SPUR_LENGTH`` h (module docstring)."""
+    return [ln for ln in lines if not (ln.crease and not ln.closed and ln.length < SPUR_LENGTH * h)]

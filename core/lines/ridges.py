@@ -41,7 +41,7 @@ from .curvature import (
 )
 from .facets import off_the_facets
 from .feature_line import KINDS, FeatureLine
-from .noisy import above_roughness, place_on, smoothed_if_noisy
+from .noisy import above_roughness, place_on, smoothed_if_noisy, without_spurs
 from .wobble import STRAIGHTEN_PASSES, mean_wobble, smooth_along_edges
 
 __all__ = ["FeatureLine", "FeatureLines", "KINDS", "extract_feature_lines", "trace_lines"]
@@ -306,16 +306,20 @@ def extract_feature_lines(
             Vs, noise_info = smoothed_if_noisy(mesh, force=denoise is True, dihedral=edge_angles)
         t_dn = time.perf_counter() - t_dn
         if Vs is not None:
+            # an organic copy has no creases (noisy.py), unless they are asked for
+            no_marks = sharp_edges is None or not len(sharp_edges)
+            copy_creases = False if creases == "auto" and noise_info["organic"] and no_marks else creases
             with stage(0.1, 1.0):
                 res = extract_feature_lines(Vs, mesh.F, mode=mode, neighbours=neighbours, smoothing=smoothing,
                                             min_strength=min_strength, min_sharpness=min_sharpness,
                                             min_length=min_length, min_mean_sharpness=min_mean_sharpness,
-                                            creases=creases, crease_angle=crease_angle, sharp_edges=sharp_edges,
+                                            creases=copy_creases, crease_angle=crease_angle, sharp_edges=sharp_edges,
                                             crease_clearance=crease_clearance, denoise=False,
                                             # the filter's creases: bridging them joins its noise
                                             crease_gap=0.0,
                                             straighten=straighten, keep_field=keep_field)
-            kept = above_roughness(res.lines, res.h, min_strength, noise_info["smoothed_dihedral_deg"])
+            kept = without_spurs(above_roughness(res.lines, res.h, min_strength, noise_info["smoothed_dihedral_deg"]),
+                                 res.h)
             res.n_rejected += len(res.lines) - len(kept)
             res.lines = kept  # judged on the copy, where they were traced
             place_on(res.lines, mesh.V)
@@ -330,6 +334,8 @@ def extract_feature_lines(
                     "mesh as it is" if denoise is True else
                     f"the mesh is noisy ({angles}): the lines were traced on a feature-preserving smoothed "
                     "copy and bound to the mesh as it is")
+            if copy_creases is False and creases is not False:
+                said += " (an organic shape: no sharp creases)"
             res.warnings = list(mesh.warnings) + [said] + [
                 w for w in res.warnings if w not in mesh.warnings]
             res.settings = {**res.settings, "denoised": True, **{f"noise_{k}": v for k, v in noise_info.items()}}

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 from core import extract_feature_lines
+from core.lines.noisy import SPUR_LENGTH
 from core.mesh import prepare_mesh
 from samples import shapes
 from samples.meshfile import read_mesh
@@ -15,15 +16,15 @@ def precision_recall(reference, found, h):
     return line_precision_recall(reference.lines, found.lines, h)
 
 
-@pytest.mark.parametrize("name, before", [
-    ("libigl_fandisk.off", 0.60),  # precision as the mesh is: 144 lines against the clean 42 (0.65 with the 45
-    # that included 3 lines along the facets of its cylindrical face)
-    ("libigl_bunny.off", 0.87),
-    ("libigl_fertility.off", 0.84),
-    ("c3d_rocker-arm.obj", 0.77),
-    ("libigl_decimated-max.obj", 0.76),  # 0.84 / 0.89 before the copy's lines had to beat its roughness
+@pytest.mark.parametrize("name, before, organic, counted", [
+    ("libigl_fandisk.off", 0.60, False, True),  # precision as the mesh is: 144 lines against the clean 42 (0.65
+    # with the 45 that included 3 lines along the facets of its cylindrical face); 59 lines before the spurs went
+    ("libigl_bunny.off", 0.87, True, False),  # 0.86 with the copy's 21 crease lines; 45 lines against 61
+    ("libigl_fertility.off", 0.84, True, True),
+    ("c3d_rocker-arm.obj", 0.77, True, False),
+    ("libigl_decimated-max.obj", 0.76, True, False),  # 0.84 / 0.89 before the copy's lines had to beat its roughness
 ])  # the bumpy cube (0.77 / 0.89: noise lines on its round bumps, as strong as real ones) falls short of 0.85
-def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before):
+def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before, organic, counted):
     V, faces = read_mesh(shared_meshes / name)
     m = prepare_mesh(V, faces)
     clean = extract_feature_lines(m.V, m.F)
@@ -34,6 +35,13 @@ def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before):
     assert res.settings["noise_typical_dihedral_deg"] > 3 * res.settings["noise_smoothed_dihedral_deg"]
     p, r = precision_recall(clean, res, h)
     assert p >= 0.85 and r >= 0.85, (p, r)
+    assert res.settings["noise_organic"] == organic
+    creases = [ln for ln in res.lines if ln.crease]
+    if organic:  # the smoothing judged the shape organic: no creases, and the report says why
+        assert not creases and "organic shape" in res.warnings[0]
+    assert all(ln.closed or ln.length >= SPUR_LENGTH * h for ln in creases)  # no spur of the copy's noise
+    if counted:  # the number of lines within 25 % of the clean mesh's
+        assert abs(len(res.lines) / len(clean.lines) - 1.0) <= 0.25, (len(res.lines), len(clean.lines))
     as_is = extract_feature_lines(Vn, m.F, denoise=False)
     assert not as_is.settings["denoised"]
     assert precision_recall(clean, as_is, h)[0] == pytest.approx(before, abs=0.02)  # what it was
