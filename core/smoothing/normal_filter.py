@@ -244,14 +244,14 @@ def _volume(X: np.ndarray, F: np.ndarray) -> float:
 #: noise as if it were features.
 BENT_MAX = 0.1
 #: ... and the early answer: after BENT_EARLY_AT of the default 40 iterations, a fraction above
-#: BENT_EARLY is organic already (the filter stops there). Measured (bent after 20 / 40): every
-#: mesh Auto filters (fandisk, bumpy cube, capped cylinder, ellipsoid, torus, bump, roof, rounded
-#: box at 0.1 h) stays at or below 0.155 / 0.091 after 20; caught at 20: bunny and fertility
-#: (0.30-0.50, noise 0, 0.1, 0.3 h), the rocker arm at 0 and 0.1 h (0.28-0.30), the rounded box
-#: at 0.3 h (0.26 / 0.20); the rocker arm at 0.3 h (0.245), Max Planck (0.19-0.20) and the
-#: filleted box (0.17-0.23) run on to 40.
+#: BENT_EARLY is organic already (the filter stops there). Measured (bent after 20 / 40, noise 0,
+#: 0.1, 0.3 h): every mesh Auto filters stays at or below 0.140 after 20 (the 6k rounded box at
+#: 0.1 h: 0.140 / 0.064; fandisk, bumpy cube, capped cylinder, ellipsoid, torus, bump: at most
+#: 0.062); caught at 20: rocker arm (0.245-0.299), Max Planck (0.186-0.204), bunny (0.30),
+#: fertility (0.35-0.50), rounded box at 0.3 h (6k 0.280, 50k 0.236, 200k 0.20); the filleted
+#: box (0.110-0.142) and the 50k rounded box at 0.1 h (0.160) run on to 40, organic there.
 BENT_EARLY_AT = 20
-BENT_EARLY = 0.25
+BENT_EARLY = 0.18
 
 
 def bent_fraction(mesh: TriMesh, N: np.ndarray) -> float:
