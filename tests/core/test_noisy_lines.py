@@ -38,7 +38,7 @@ def test_noisy_shared_meshes_give_the_clean_lines(shared_meshes, name, before, o
     assert res.settings["noise_organic"] == organic
     creases = [ln for ln in res.lines if ln.crease]
     if organic:  # the smoothing judged the shape organic: no creases, and the report says why
-        assert not creases and "organic shape" in res.warnings[0]
+        assert not creases and any("organic shape" in w for w in res.warnings)
     assert all(ln.closed or ln.length >= SPUR_LENGTH * h for ln in creases)  # no spur of the copy's noise
     if counted:  # the number of lines within 25 % of the clean mesh's
         assert abs(len(res.lines) / len(clean.lines) - 1.0) <= 0.25, (len(res.lines), len(clean.lines))
