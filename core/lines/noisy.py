@@ -69,10 +69,7 @@ def smoothed_if_noisy(mesh: TriMesh, *, force: bool = False,
     # precision 0.84 against 0.87 with the 4 solves GCV picks)
     res = smooth_keeping_lines(mesh.V, mesh.F, idx=none, w=np.zeros((0, 2)), cross_validate=False)
     after = crease_noise(dataclasses.replace(mesh, V=res.X))
-    # organic: Auto ran the plain Laplacian because the filtered normals bend everywhere (not
-    # because the filter's vertex update folded thin triangles)
-    info.update(smoothed_dihedral_deg=after, smoothing_method=res.method,
-                organic=res.method == "laplacian" and res.filter_folded == 0)
+    info.update(smoothed_dihedral_deg=after, smoothing_method=res.method, organic=res.organic)
     if not force and after * NOISE_DROP > before:
         return None, info
     return res.X, info

@@ -72,6 +72,8 @@ class SmoothResult:
     #: Auto, also when that made it run the plain Laplacian instead)
     filter_folded: int = 0
     warnings: list[str] = field(default_factory=list)
+    #: Auto found the filtered normals bending everywhere (BENT_MAX) and ran the plain Laplacian
+    organic: bool = False
 
 
 def _line_vertex_lambda(n, idx, w, point_line, line_lambda, lam):
@@ -337,7 +339,7 @@ def smooth_keeping_lines(
         method = "laplacian"
         fallback = True
     else:
-        fallback = False
+        fallback = organic = False
     L = uniform_laplacian(n, mesh.E)
     line_vertices = np.unique(idx[w != 0]) if len(idx) else np.zeros(0, np.int64)
     if method in ("normal_shrink", "normal_shrink_fixed"):
@@ -400,4 +402,4 @@ def smooth_keeping_lines(
         X = X.copy()
         X[loose] = V0[loose]
     return SmoothResult(X, bool(built), sol.backend, sol.factor_seconds if built else 0.0,
-                        time.perf_counter() - t1, iterations, method, folded if fallback else 0)
+                        time.perf_counter() - t1, iterations, method, folded if fallback else 0, organic=organic)

@@ -88,5 +88,5 @@ def test_a_line_of_the_smoothed_copy_must_beat_its_roughness():
                            closed=False, strength=strength, sharpness=0.0, length=length, crease=crease)
     bar = 1.0 + ROUGHNESS_STRENGTH * np.radians(8.0) * 20.0  # a 20 h line, 8 degrees of roughness
     lines = [line(bar * 1.01, 20.0), line(bar * 0.99, 20.0), line(bar * 0.99, 10.0), line(0.1, 20.0, crease=True)]
-    assert [[x is ln for x in lines].index(True) for ln in above_roughness(lines, 1.0, 1.0, 8.0)] == [0, 2, 3]
+    assert [id(ln) for ln in above_roughness(lines, 1.0, 1.0, 8.0)] == [id(lines[i]) for i in (0, 2, 3)]
     assert len(above_roughness(lines, 1.0, 1.0, 0.0)) == 4  # no roughness: min_strength alone
